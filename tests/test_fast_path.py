@@ -36,6 +36,7 @@ def test_scalar_kernels_match_public_rhs(fault):
     assert K.specialised_contact(p)
     slip = slip_table(sc, p)
     pt = K.param_tuple(p)
+    dirs = K.ball_direction_table(int(p[K.P_NB]))
     t, y = _random_states(np.random.default_rng(3))
     out = np.empty(12)
     hits = 0
@@ -44,7 +45,7 @@ def test_scalar_kernels_match_public_rhs(fault):
         cc, sc_, cw, sw = math.cos(p[K.P_WC] * tk), math.sin(p[K.P_WC] * tk), math.cos(p[K.P_WS] * tk), \
             math.sin(p[K.P_WS] * tk)
         K.rhs_trig(tk, yk, p, slip, out, cc, sc_, cw, sw)
-        fx, fy, mask = K.race_force(tk, yk[4] - yk[2], yk[5] - yk[3], cc, sc_, pt)
+        fx, fy, mask = K.race_force(tk, yk[4] - yk[2], yk[5] - yk[3], cc, sc_, pt, dirs, 0)
         acc = K.lin_accels(*yk, fx, fy, cw, sw, pt)
         assert_allclose(acc, out[6:], rtol=1e-9, atol=1e-9 * np.abs(out).max())
         # the contact bitmask against the independent NumPy reference's approaches
@@ -283,3 +284,19 @@ def test_tsitouras_convergence_order():
     errs = [np.abs(_fixed_step_tsit5(f, y0, 4.0, n) - exact).max() for n in (30, 60, 120)]
     orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
     assert np.all((orders > 4.6) & (orders < 5.6)), (orders, errs)
+
+
+def test_specialised_loop_only_with_one_ball_in_the_window():
+    # race_force assumes at most one ball inside the defect window (window shorter than the ball spacing 2π/M)
+    # and at most 16 balls; otherwise the stepper must fall back to the general loop
+    p = pack_parameters(Scenario(fault=Fault("outer", 3e-3)))
+    assert K.specialised_contact(p)
+    spacing = 2 * math.pi / p[K.P_NB]
+    wide = p.copy()
+    wide[K.P_FWIN] = 1.01 * spacing
+    assert not K.specialised_contact(wide)
+    many = p.copy()
+    many[K.P_NB] = 17
+    assert not K.specialised_contact(many)
+    with pytest.raises(ValueError):
+        K.ball_direction_table(17)

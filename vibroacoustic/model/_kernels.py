@@ -229,6 +229,9 @@ def rhs_trig(t, y, p, slip, out, cc, sc, cw, sw):
 # LLVM may fuse a*b + c into FMAs and use reciprocals in the hot kernels (round-off-level changes only; no
 # assumptions about NaN or infinity, so the non-finite checks stay exact).
 _FM = {"contract", "arcp"}
+# the stepper and its contact loop may also reassociate sums (and ignore the sign of zero), which lets LLVM
+# vectorise the sum of the ball forces; again round-off-level changes only
+_FMV = {"contract", "arcp", "reassoc", "nsz"}
 T_IMP, T_IMO, T_IMI = N_PAR, N_PAR + 1, N_PAR + 2  # reciprocal masses (1/kg)
 T_WSU, T_UWIDTH = N_PAR + 3, N_PAR + 4  # ω_s for an inner-race defect, else 0 (rad/s); window width (-1: none)
 T_SPACING = N_PAR + 5  # ball spacing 2π/M (rad)
@@ -256,77 +259,85 @@ def param_tuple(p):
 def specialised_contact(p):
     """True when :func:`race_force` covers the parameters: no slip, Hertz exponent 3/2, healthy or race defect.
 
-    Slip, other exponents and ball defects use the general loop :func:`contact_force_mask`.  The stepper is
+    Also at most 16 balls, and a defect window shorter than the ball spacing (one ball in it at a time).
+    Slip, other exponents, ball defects and the rest use the general loop :func:`contact_force_mask`.  The stepper is
     compiled once per case: it receives ``gen = None`` for the specialised loop (the other branch is dropped at
     compile time) and the slip table otherwise.
     """
-    return p[P_SLIP_ON] <= 0.0 and p[P_EXP] == 1.5 and int(p[P_FKIND]) in (0, 1, 2)
+    nb = int(p[P_NB])
+    return (p[P_SLIP_ON] <= 0.0 and p[P_EXP] == 1.5 and int(p[P_FKIND]) in (0, 1, 2) and nb <= N_LANES
+            and (int(p[P_FKIND]) == 0 or p[P_FWIN] < TWO_PI / nb))
 
 
-@njit(cache=True, inline="always", fastmath=_FM)
-def race_force(t, dx, dy, c0, s0, pt):
+N_LANES = 16  # ball slots of the vectorised contact loop (balls beyond the bearing's M are padded with zeros)
+W_DIRS = 2 * N_LANES  # length of the ball-direction table: cos then sin of 2π j/M for j < N_LANES
+
+
+@njit(cache=True)
+def fill_ball_directions(tab, o, nb):
+    """Write cos(2πj/M) for j < 16, then sin(2πj/M), into ``tab[o:o + 32]`` (zeros for j ≥ M = ``nb``).
+
+    These are the fixed ball offsets of Eq. (3) that :func:`race_force` rotates by the cage angle.
+    """
+    for j in range(N_LANES):
+        tab[o + j] = math.cos(TWO_PI * j / nb) if j < nb else 0.0
+        tab[o + N_LANES + j] = math.sin(TWO_PI * j / nb) if j < nb else 0.0
+
+
+def ball_direction_table(n_balls: int) -> np.ndarray:
+    """The table of :func:`fill_ball_directions` for ``n_balls`` ≤ 16 balls, as a new array of 32."""
+    if not 0 < n_balls <= N_LANES:
+        raise ValueError(f"the vectorised contact loop holds at most {N_LANES} balls, got {n_balls}")
+    tab = np.zeros(W_DIRS)
+    fill_ball_directions(tab, 0, n_balls)
+    return tab
+
+
+@njit(cache=True, inline="always", fastmath=_FMV)
+def race_force(t, dx, dy, c0, s0, pt, tab, o):
     """Hertz forces (N) and contact bitmask, Eqs. (2)–(6), without slip, exponent 3/2, healthy or race defect.
 
-    Same loop as :func:`contact_force_mask` (rotation recurrence for the ball directions); the defect angle
-    u0 = (ω_c t − ω_s t − ε) mod 2π (inner race) or (ω_c t − ε) mod 2π (outer race) via floor instead of fmod.
+    The same sums as :func:`contact_force_mask`, written without branches so that LLVM vectorises them over
+    the balls: ball j's direction is (cos, sin)(ω_c t + 2πj/M) = rotation of (c0, s0) by the fixed offsets in
+    ``tab[o:o + 32]`` (:func:`ball_direction_table`; the padded slots j ≥ M have zero direction, hence
+    α = −clearance and no force), and the force is k_b·max(α, 0)^{3/2}.  Only one ball can be inside the defect
+    window at a time, because :func:`specialised_contact` requires the window to be shorter than the ball spacing:
+    with the defect angle u = (ω_c t − ω_s t − ε) mod 2π (inner race) or (ω_c t − ε) mod 2π (outer race), that
+    ball is j = (M − ⌊u/spacing⌋) mod M, at u − ⌊u/spacing⌋·spacing past the leading edge.
     """
     nb = int(pt[P_NB])
     kb = pt[P_KB]
     clear = pt[P_CLEAR]
-    depth = pt[P_FDEPTH]
-    gamma = pt[P_FGAMMA]
     width = pt[T_UWIDTH]
-    dc = pt[P_COSSP]
-    ds = pt[P_SINSP]
     spacing = pt[T_SPACING]
-    u = 0.0
+    jw = -1
+    beta = 0.0
     if width >= 0.0:
         x = pt[P_WC] * t - pt[T_WSU] * t - pt[P_FEPS]
         u = x - TWO_PI * math.floor(x * (1.0 / TWO_PI))
-        if u >= TWO_PI:
-            u -= TWO_PI
-        elif u < 0.0:
-            u += TWO_PI
+        q = math.floor(u / spacing)
+        um = u - q * spacing
+        if um < 0.0:
+            um += spacing
+            q -= 1.0
+        elif um >= spacing:
+            um -= spacing
+            q += 1.0
+        if um <= width:
+            jw = (nb - int(q)) % nb
+            beta = pt[P_FDEPTH] * math.sin(math.pi * um / pt[P_FGAMMA])
     fx = 0.0
     fy = 0.0
     mask = 0
-    # two interleaved rotation chains (even and odd balls, step 2·spacing) halve the recurrence's latency
-    dc2 = dc * dc - ds * ds
-    ds2 = 2.0 * dc * ds
-    ce = c0
-    se = s0
-    co = c0 * dc - s0 * ds
-    so = s0 * dc + c0 * ds
-    for j in range(0, nb, 2):
-        c = ce
-        s = se
-        alpha = dx * c + dy * s - clear
-        if u <= width:
-            alpha -= depth * math.sin(math.pi * u / gamma)
-        if alpha > 0.0:
-            f = kb * alpha * math.sqrt(alpha)
-            fx += f * c
-            fy += f * s
-            if j < 63:
-                mask |= 1 << j
-        u += spacing
-        if u >= TWO_PI:
-            u -= TWO_PI
-        if j + 1 < nb:
-            alpha = dx * co + dy * so - clear
-            if u <= width:
-                alpha -= depth * math.sin(math.pi * u / gamma)
-            if alpha > 0.0:
-                f = kb * alpha * math.sqrt(alpha)
-                fx += f * co
-                fy += f * so
-                if j + 1 < 63:
-                    mask |= 1 << (j + 1)
-            u += spacing
-            if u >= TWO_PI:
-                u -= TWO_PI
-        ce, se = ce * dc2 - se * ds2, se * dc2 + ce * ds2
-        co, so = co * dc2 - so * ds2, so * dc2 + co * ds2
+    for j in range(N_LANES):
+        cj = c0 * tab[o + j] - s0 * tab[o + N_LANES + j]
+        sj = s0 * tab[o + j] + c0 * tab[o + N_LANES + j]
+        alpha = dx * cj + dy * sj - clear - (beta if j == jw else 0.0)
+        ap = max(alpha, 0.0)
+        f = kb * ap * math.sqrt(ap)
+        fx += f * cj
+        fy += f * sj
+        mask |= (1 if alpha > 0.0 else 0) << j
     return fx, fy, mask
 
 
@@ -599,14 +610,17 @@ _D = _nested_dense_coefficients()
 
 
 @njit(cache=True)
-def _eval_rhs(gen, t, y, p, slip, pt, out):
-    """dy/dt at (t, y) into ``out`` with exact trig (start of a chunk, after a jump); returns the contact mask."""
+def _eval_rhs(gen, t, y, p, slip, pt, w, out):
+    """dy/dt at (t, y) into ``out`` with exact trig (start of a chunk, after a jump); returns the contact mask.
+
+    ``w`` is the stepper's work array (ball-direction table at ``W_TAB``).
+    """
     cc = math.cos(p[P_WC] * t)
     sc = math.sin(p[P_WC] * t)
     cw = math.cos(p[P_WS] * t)
     sw = math.sin(p[P_WS] * t)
     if gen is None:
-        fx, fy, mask = race_force(t, y[4] - y[2], y[5] - y[3], cc, sc, pt)
+        fx, fy, mask = race_force(t, y[4] - y[2], y[5] - y[3], cc, sc, pt, w, W_TAB)
     else:
         fx, fy, mask = contact_force_mask(t, y[4] - y[2], y[5] - y[3], p, slip, cc, sc)
     a0, a1, a2, a3, a4, a5 = lin_accels(y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7], y[8], y[9], y[10], y[11],
@@ -622,20 +636,22 @@ def _eval_rhs(gen, t, y, p, slip, pt, out):
     return mask
 
 
-# offsets in the stepper's work array: state, trial state, 5th-order result, 7 stage values, 4 dense coefficients
+# offsets in the stepper's work array: state, trial state, 5th-order result, 7 stage values, 4 dense coefficients,
+# the ball directions
 W_Y, W_T, W_1, W_K = 0, N_STATE, 2 * N_STATE, 3 * N_STATE
 W_D = W_K + 7 * N_STATE
-W_SIZE = W_D + 4 * N_STATE
+W_TAB = W_D + 4 * N_STATE  # ball-direction table of race_force (ball_direction_table)
+W_SIZE = W_TAB + W_DIRS
 
 
-@njit(cache=True, inline="always", fastmath=_FM)
+@njit(cache=True, inline="always", fastmath=_FMV)
 def _accels_at(ts, w, o, cc, sc, cw, sw, p, slip, gen, pt):
     """Accelerations of Eq. (1) (m/s²) and the contact mask at time ``ts`` for the state stored in ``w[o:o+12]``.
 
     ``gen is None`` selects :func:`race_force`, else :func:`contact_force_mask` (see :func:`integrate_chunk`).
     """
     if gen is None:
-        fx, fy, mask = race_force(ts, w[o + 4] - w[o + 2], w[o + 5] - w[o + 3], cc, sc, pt)
+        fx, fy, mask = race_force(ts, w[o + 4] - w[o + 2], w[o + 5] - w[o + 3], cc, sc, pt, w, W_TAB)
     else:
         fx, fy, mask = contact_force_mask(ts, w[o + 4] - w[o + 2], w[o + 5] - w[o + 3], p, slip, cc, sc)
     a0, a1, a2, a3, a4, a5 = lin_accels(w[o], w[o + 1], w[o + 2], w[o + 3], w[o + 4], w[o + 5], w[o + 6], w[o + 7],
@@ -643,7 +659,7 @@ def _accels_at(ts, w, o, cc, sc, cw, sw, p, slip, gen, pt):
     return a0, a1, a2, a3, a4, a5, mask
 
 
-@njit(cache=True, fastmath=_FM)
+@njit(cache=True, fastmath=_FMV)
 def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max_steps, disp, vel, acc, stats):
     """Advance the state ``y`` (in place) from ``t`` past ``t_out[i1-1]``, filling the outputs from row ``i0`` on.
 
@@ -687,6 +703,8 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
     w = np.empty(W_SIZE)
     for m in range(n):
         w[W_Y + m] = y[m]
+    if gen is None:
+        fill_ball_directions(w, W_TAB, int(p[P_NB]))
     rot = np.empty((4, 4))  # cos/sin of the cage and shaft angles at stages 2-5 of the current step
     xlim = p[P_XLIM]
     wc = p[P_WC]
@@ -696,7 +714,7 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
     sc0 = math.sin(wc * t)
     cw0 = math.cos(ws * t)
     sw0 = math.sin(ws * t)
-    mask0 = _eval_rhs(gen, t + 1e-13 if jump else t, y, p, slip, pt, w[W_K:W_K + n])
+    mask0 = _eval_rhs(gen, t + 1e-13 if jump else t, y, p, slip, pt, w, w[W_K:W_K + n])
     stats[2] += 1
     track = int(p[P_NB]) <= 63
     forced = False
@@ -878,7 +896,7 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
                 cw0 = math.cos(ws * t)
                 sw0 = math.sin(ws * t)
                 if jump:  # β jumps here: take the slope on the far side of the edge
-                    mask0 = _eval_rhs(gen, t + 1e-13, y, p, slip, pt, w[W_K:W_K + n])
+                    mask0 = _eval_rhs(gen, t + 1e-13, y, p, slip, pt, w, w[W_K:W_K + n])
                     stats[2] += 1
                 t_ev = next_kink(t, p, slip)
             else:
