@@ -235,7 +235,8 @@ _FMV = {"contract", "arcp", "reassoc", "nsz"}
 T_IMP, T_IMO, T_IMI = N_PAR, N_PAR + 1, N_PAR + 2  # reciprocal masses (1/kg)
 T_WSU, T_UWIDTH = N_PAR + 3, N_PAR + 4  # ω_s for an inner-race defect, else 0 (rad/s); window width (-1: none)
 T_SPACING = N_PAR + 5  # ball spacing 2π/M (rad)
-N_TUPLE = N_PAR + 6
+T_ISPACING = N_PAR + 6  # its reciprocal (1/rad)
+N_TUPLE = N_PAR + 7
 
 
 @njit(cache=True)
@@ -244,14 +245,14 @@ def param_tuple(p):
 
     Appended: 1/m_p, 1/m_o, 1/m_i (1/kg); ω_s for an inner-race defect, else 0 (rad/s), so that the defect angle
     of a race defect is u = ω_c t − (that) t − ε; the window width (rad), −1 when there is no race defect; the
-    ball spacing 2π/M (rad).
+    ball spacing 2π/M (rad) and its reciprocal (1/rad).
     """
     a = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12], p[13], p[14], p[15])
     b = (p[16], p[17], p[18], p[19], p[20], p[21], p[22], p[23], p[24], p[25], p[26], p[27], p[28], p[29], p[30],
          p[31])
     kind = int(p[P_FKIND])
     c = (1.0 / p[P_MP], 1.0 / p[P_MO], 1.0 / p[P_MI], p[P_WS] if kind == 2 else 0.0,
-         p[P_FWIN] if kind == 1 or kind == 2 else -1.0, TWO_PI / int(p[P_NB]))
+         p[P_FWIN] if kind == 1 or kind == 2 else -1.0, TWO_PI / int(p[P_NB]), int(p[P_NB]) / TWO_PI)
     return a + b + c
 
 
@@ -313,9 +314,10 @@ def race_force(t, dx, dy, c0, s0, pt, tab, o):
     jw = -1
     beta = 0.0
     if width >= 0.0:
+        # np.floor stays in floating point (math.floor returns an int: two conversions per call)
         x = pt[P_WC] * t - pt[T_WSU] * t - pt[P_FEPS]
-        u = x - TWO_PI * math.floor(x * (1.0 / TWO_PI))
-        q = math.floor(u / spacing)
+        u = x - TWO_PI * np.floor(x * (1.0 / TWO_PI))
+        q = np.floor(u * pt[T_ISPACING])
         um = u - q * spacing
         if um < 0.0:
             um += spacing
@@ -324,7 +326,9 @@ def race_force(t, dx, dy, c0, s0, pt, tab, o):
             um -= spacing
             q += 1.0
         if um <= width:
-            jw = (nb - int(q)) % nb
+            jw = nb - int(q)  # q in [0, M-1]: the ball (M - q) mod M, without an integer division
+            if jw >= nb:
+                jw -= nb
             beta = pt[P_FDEPTH] * math.sin(math.pi * um / pt[P_FGAMMA])
     fx = 0.0
     fy = 0.0
