@@ -145,9 +145,10 @@ def _run(p, slip, gen, t_out, cuts):
     disp, vel, acc = np.empty((n, 6)), np.empty((n, 6)), np.empty((n, 6))
     y, t, h, i0 = np.zeros(12), 0.0, 1e-6, 0
     stats = np.zeros(5, dtype=np.int64)
+    yscale = np.zeros(12)
     for i1 in cuts:
         status, t, h, dof, i0 = K.integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, np.full(12, rtol), atol,
-                                                 2e-4, 10**7, disp, vel, acc, stats)
+                                                 2e-4, 10**7, disp, vel, acc, stats, yscale, 0.1)
         assert status == K.STATUS_OK
     return disp, acc, stats
 
@@ -186,7 +187,7 @@ def test_stepper_python_twin_specialised_loop():
         disp, vel, acc = np.empty((n, 6)), np.empty((n, 6)), np.empty((n, 6))
         stats = np.zeros(5, dtype=np.int64)
         status, *_ = fn(np.zeros(12), 0.0, 1e-6, t_out, 0, n, p, slip, None, np.full(12, rtol), atol, 2e-4,
-                        10**6, disp, vel, acc, stats)
+                        10**6, disp, vel, acc, stats, np.zeros(12), 0.1)
         assert status == K.STATUS_OK
         res.append((disp, acc, stats))
     (dj, aj, sj), (dp, ap, sp) = res

@@ -29,10 +29,12 @@ def test_fast_matches_reference_on_table1_outer_3mm(outer3_reference):
         assert rel_l2(fast.acc(dof), ref.acc(dof)) <= 1e-4, dof
 
 
-def test_fast_matches_reference_defect_at_worst_position():
-    # the same acceptance with the defect at epsilon = 0, the position with the largest error found (6.9e-5 at
-    # the default rtol; the previous default 1.3e-6 gave 9.6e-5)
-    sc = Scenario(fault=Fault("outer", 3e-3, position=0.0), duration=0.2, transient=0.0)
+@pytest.mark.parametrize("position", [0.0, math.pi])
+def test_fast_matches_reference_defect_at_worst_position(position):
+    # the same acceptance with the defect at epsilon = 0 and 180 deg, the positions with the largest errors found
+    # (7.3e-5 and 7.7e-5 at the default rtol 6e-7; 8e-7 gave 8.9e-5, the scale-free control of earlier versions
+    # 6.9e-5 at rtol 8e-7 and 9.6e-5 at 1.3e-6)
+    sc = Scenario(fault=Fault("outer", 3e-3, position=position), duration=0.2, transient=0.0)
     ref = simulate(sc, method="reference")
     fast = simulate(sc, progress=False)
     for dof in ("x_p", "y_p", "x_o", "y_o"):

@@ -664,12 +664,17 @@ def _accels_at(ts, w, o, cc, sc, cw, sw, p, slip, gen, pt):
 
 
 @njit(cache=True, fastmath=_FMV)
-def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max_steps, disp, vel, acc, stats):
+def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max_steps, disp, vel, acc, stats,
+                    yscale, tau):
     """Advance the state ``y`` (in place) from ``t`` past ``t_out[i1-1]``, filling the outputs from row ``i0`` on.
 
     Adaptive Tsitouras 5(4) pair with FSAL and Hairer's dopri5 step-size control (safety 0.9, factors in [0.1,
     10], Lund stabilisation β = 0.04); the error norm is the RMS of (local error)/(atol_i + rtol_i·max(|y_i|,
-    |y_new_i|)) with per-state tolerances ``rtol`` and ``atol`` (arrays of 12).
+    |y_new_i|, s_i)) with per-state tolerances ``rtol`` and ``atol`` (arrays of 12) and s_i the recent peak of
+    |y_i| (``yscale``, decaying with time constant ``tau``): the error per step is held relative to the size of
+    each state's oscillation rather than to its instantaneous value, which tightens the control needlessly at
+    every zero crossing (the acceptance measure, a relative L2 error over the record, is relative to the
+    signal's size too).
     Steps land exactly on the kinks in time reported by :func:`next_kink` (defect-window edges, slip knots), so
     that no step straddles one.  When a trial step changes the set of balls in contact, the instant of the first
     change is located on its continuous extension (:func:`first_contact_change`) and the step is retaken to end
@@ -690,6 +695,10 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
         Output arrays: displacement (m), velocity (m/s), acceleration (m/s²) of each DOF.
     stats : ndarray of int64, shape (5,)
         Accumulates accepted steps, rejected steps, right-hand-side calls, landings on kinks and on contact changes.
+    yscale : ndarray, shape (12,)
+        Recent peak magnitude of each state (m, m/s), updated in place; start with |y0|.
+    tau : float
+        Its forgetting time (s).
 
     Returns
     -------
@@ -820,7 +829,7 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
             km = W_K + m
             e = (_E[0] * w[km] + _E[1] * w[km + n] + _E[2] * w[km + 2 * n] + _E[3] * w[km + 3 * n]
                  + _E[4] * w[km + 4 * n] + _E[5] * w[km + 5 * n] + _E[6] * w[km + 6 * n])
-            e *= h / (atol[m] + rtol[m] * max(abs(w[W_Y + m]), abs(w[W_1 + m])))
+            e *= h / (atol[m] + rtol[m] * max(max(abs(w[W_Y + m]), abs(w[W_1 + m])), yscale[m]))
             err += e * e
         err = math.sqrt(err / n)
         steps += 1
@@ -880,9 +889,11 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
                     acc[i_out, 0], acc[i_out, 1], acc[i_out, 2] = a0, a1, a2
                     acc[i_out, 3], acc[i_out, 4], acc[i_out, 5] = a3, a4, a5
                     i_out += 1
+            decay = max(0.0, 1.0 - h / tau)  # first order in h/tau, steps are far shorter than tau
             for m in range(n):
                 w[W_Y + m] = w[W_1 + m]
                 w[W_K + m] = w[W_K + 6 * n + m]
+                yscale[m] = max(abs(w[W_1 + m]), yscale[m] * decay)
             for m in range(n):
                 y[m] = w[W_Y + m]
             t = t_new

@@ -29,21 +29,25 @@ STATE_NAMES = DOFS + tuple(f"d{d}/dt" for d in DOFS)
 _X_SCALE = 1e-5  # m: displacement scale of the absolute tolerance (the clearance is 8 µm)
 _V_SCALE = 1e-2  # m/s: velocity scale of the absolute tolerance
 _CHUNK_S = 0.5  # s: simulated time per call of the compiled stepper
+_SCALE_REVOLUTIONS = 5.0  # forgetting time of the error norm's peak scale, in shaft revolutions
 
 
 def default_tolerances(method: str) -> tuple[float, np.ndarray]:
     """Relative tolerance and per-state absolute tolerances (m, m/s) of a method.
 
-    The fast path's rtol = 8×10⁻⁷ meets the 10⁻⁴ relative-L2 acceptance on accelerations with margin for every
+    The fast path's rtol = 6×10⁻⁷ meets the 10⁻⁴ relative-L2 acceptance on accelerations with margin for every
     defect position tried: on the Table 1 scenario with a 3 mm outer-race defect the largest error, on ẍ_o, is
-    2.0×10⁻⁵ at the default ε = 270° and 6.9×10⁻⁵ at ε = 0, the worst position found (1.3×10⁻⁶ gave 2.9×10⁻⁵
-    and 9.6×10⁻⁵, too close to the limit, for ≈ 5 % fewer steps).  The error falls roughly like rtol^0.7-0.9; it is
-    checked in ``tests/test_simulate.py`` and printed by ``vibroacoustic bench``.  A weakly excited direction has
-    a larger error relative to its own small signal (1 mm defect: ẍ_o at 1.8×10⁻⁴ relative L2; pass a smaller
-    ``rtol`` there, 2×10⁻⁷ gives 3.4×10⁻⁵).  The reference uses 10⁻¹⁰.
+    3.5×10⁻⁵ at the default ε = 270° and at 90°, 7.3×10⁻⁵ at ε = 0 and 7.7×10⁻⁵ at ε = 180°, the worst positions
+    found (8×10⁻⁷ gave 5.0×10⁻⁵ and 8.9×10⁻⁵, too close to the limit, for ≈ 6 % fewer steps; 5×10⁻⁷ gives
+    3.0×10⁻⁵ and 5.8×10⁻⁵ for ≈ 3 % more).  The tolerance is relative to each state's recent peak (see
+    :func:`~vibroacoustic.model._kernels.integrate_chunk`), which evens the error out across defect positions.
+    The error falls roughly like rtol^0.7-1; it is checked in ``tests/test_simulate.py`` and printed by
+    ``vibroacoustic bench``.  A weakly excited direction has a larger error relative to its own small signal (1 mm
+    defect: ẍ_o at 1.3×10⁻⁴ relative L2; pass a smaller ``rtol`` there, 2×10⁻⁷ gives 5.8×10⁻⁵).  The reference
+    uses 10⁻¹⁰.
     """
     if method == "fast":
-        rtol = 8e-7
+        rtol = 6e-7
     elif method == "reference":
         rtol = 1e-10
     else:
@@ -227,6 +231,8 @@ def _run_fast(y, t_out, p, slip, rtol, atol, h_max, progress):
     stats = np.zeros(5, dtype=np.int64)
     rtol_v = np.full(K.N_STATE, float(rtol))
     gen = None if K.specialised_contact(p) else slip  # None: the stepper compiled with the specialised loop
+    yscale = np.abs(y)  # recent peak of each state, the error norm's scale (integrate_chunk)
+    tau = _SCALE_REVOLUTIONS * 2 * math.pi / p[K.P_WS]
     # 0.5 simulated seconds per call (a few ms of wall time): each call costs a dispatch and a restart of the
     # step-size controller, and the progress bar needs no finer grain
     chunk = max(1, int(round(_CHUNK_S * (n - 1) / max(t_out[-1], 1e-12)))) if n > 1 else 1
@@ -238,8 +244,8 @@ def _run_fast(y, t_out, p, slip, rtol, atol, h_max, progress):
         while i0 < n:
             i1 = min(n, i0 + chunk)
             status, t, h, dof, i0 = K.integrate_chunk(
-                y, t, h, t_out, i0, i1, p, slip, gen, rtol_v, atol, h_max, 50_000_000, disp, vel, acc, stats
-            )
+                y, t, h, t_out, i0, i1, p, slip, gen, rtol_v, atol, h_max, 50_000_000, disp, vel, acc, stats, yscale,
+                tau)
             if status != K.STATUS_OK:
                 raise _failure(status, t, dof)
             if bar is None and progress is not False and (progress or _time.perf_counter() - start > 2.0):
