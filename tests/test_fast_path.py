@@ -289,7 +289,7 @@ def test_tsitouras_convergence_order():
 
 def test_specialised_loop_only_with_one_ball_in_the_window():
     # race_force assumes at most one ball inside the defect window (window shorter than the ball spacing 2π/M)
-    # and at most 16 balls; otherwise the stepper must fall back to the general loop
+    # and at most N_LANES balls; otherwise the stepper must fall back to the general loop
     p = pack_parameters(Scenario(fault=Fault("outer", 3e-3)))
     assert K.specialised_contact(p)
     spacing = 2 * math.pi / p[K.P_NB]
@@ -297,7 +297,7 @@ def test_specialised_loop_only_with_one_ball_in_the_window():
     wide[K.P_FWIN] = 1.01 * spacing
     assert not K.specialised_contact(wide)
     many = p.copy()
-    many[K.P_NB] = 17
+    many[K.P_NB] = K.N_LANES + 1
     assert not K.specialised_contact(many)
     with pytest.raises(ValueError):
-        K.ball_direction_table(17)
+        K.ball_direction_table(K.N_LANES + 1)

@@ -260,7 +260,7 @@ def param_tuple(p):
 def specialised_contact(p):
     """True when :func:`race_force` covers the parameters: no slip, Hertz exponent 3/2, healthy or race defect.
 
-    Also at most 16 balls, and a defect window shorter than the ball spacing (one ball in it at a time).
+    Also at most 12 balls (N_LANES), and a defect window shorter than the ball spacing (one ball in it at a time).
     Slip, other exponents, ball defects and the rest use the general loop :func:`contact_force_mask`.  The stepper is
     compiled once per case: it receives ``gen = None`` for the specialised loop (the other branch is dropped at
     compile time) and the slip table otherwise.
@@ -270,13 +270,16 @@ def specialised_contact(p):
             and (int(p[P_FKIND]) == 0 or p[P_FWIN] < TWO_PI / nb))
 
 
-N_LANES = 16  # ball slots of the vectorised contact loop (balls beyond the bearing's M are padded with zeros)
+# ball slots of the vectorised contact loop (balls beyond the bearing's M are padded with zeros): three 4-wide
+# vectors; measured 7 % faster over the whole run than 16 slots for the 9-ball 6205 (9 slots, with a scalar
+# remainder, were slower still)
+N_LANES = 12
 W_DIRS = 2 * N_LANES  # length of the ball-direction table: cos then sin of 2π j/M for j < N_LANES
 
 
 @njit(cache=True)
 def fill_ball_directions(tab, o, nb):
-    """Write cos(2πj/M) for j < 16, then sin(2πj/M), into ``tab[o:o + 32]`` (zeros for j ≥ M = ``nb``).
+    """Write cos(2πj/M) for j < N_LANES, then sin(2πj/M), into ``tab[o:o + 2 N_LANES]`` (zeros for j ≥ M = ``nb``).
 
     These are the fixed ball offsets of Eq. (3) that :func:`race_force` rotates by the cage angle.
     """
@@ -286,7 +289,7 @@ def fill_ball_directions(tab, o, nb):
 
 
 def ball_direction_table(n_balls: int) -> np.ndarray:
-    """The table of :func:`fill_ball_directions` for ``n_balls`` ≤ 16 balls, as a new array of 32."""
+    """The table of :func:`fill_ball_directions` for ``n_balls`` ≤ N_LANES balls, as a new array of 2 N_LANES."""
     if not 0 < n_balls <= N_LANES:
         raise ValueError(f"the vectorised contact loop holds at most {N_LANES} balls, got {n_balls}")
     tab = np.zeros(W_DIRS)
@@ -300,7 +303,7 @@ def race_force(t, dx, dy, c0, s0, pt, tab, o):
 
     The same sums as :func:`contact_force_mask`, written without branches so that LLVM vectorises them over
     the balls: ball j's direction is (cos, sin)(ω_c t + 2πj/M) = rotation of (c0, s0) by the fixed offsets in
-    ``tab[o:o + 32]`` (:func:`ball_direction_table`; the padded slots j ≥ M have zero direction, hence
+    ``tab[o:o + 2 N_LANES]`` (:func:`ball_direction_table`; the padded slots j ≥ M have zero direction, hence
     α = −clearance and no force), and the force is k_b·max(α, 0)^{3/2}.  Only one ball can be inside the defect
     window at a time, because :func:`specialised_contact` requires the window to be shorter than the ball spacing:
     with the defect angle u = (ω_c t − ω_s t − ε) mod 2π (inner race) or (ω_c t − ε) mod 2π (outer race), that
