@@ -301,3 +301,31 @@ def test_specialised_loop_only_with_one_ball_in_the_window():
     assert not K.specialised_contact(many)
     with pytest.raises(ValueError):
         K.ball_direction_table(K.N_LANES + 1)
+
+
+@pytest.mark.parametrize("kind", ["outer", "inner"])
+def test_window_position_against_every_ball(kind):
+    # window_position picks the one ball inside the defect window analytically; a search over every ball's angle
+    # past the leading edge (Eq. 5's u for each ball) must agree, and between two instants with no edge crossing
+    # the angle grows linearly at the defect's relative rate (what the stepper uses within a step)
+    sc = Scenario(fault=Fault(kind, 3e-3))
+    p = pack_parameters(sc)
+    pt = K.param_tuple(p)
+    nb = int(p[K.P_NB])
+    rate = p[K.P_WC] - (p[K.P_WS] if kind == "inner" else 0.0)
+    rng = np.random.default_rng(11)
+    inside = 0
+    for t in rng.uniform(0, 2.0, 400):
+        u = (rate * t - p[K.P_FEPS] + 2 * np.pi * np.arange(nb) / nb) % (2 * np.pi)
+        jw, um = K.window_position(t, pt)
+        hits = np.flatnonzero(u <= p[K.P_FWIN])
+        if hits.size:
+            inside += 1
+            assert jw == hits[0] and hits.size == 1
+            assert um == pytest.approx(u[jw], abs=1e-12)
+            dt = 0.25 * (p[K.P_FWIN] - um) / abs(rate) if rate > 0 else 0.25 * um / abs(rate)
+            jw2, um2 = K.window_position(t + dt, pt)
+            assert jw2 == jw and um2 == pytest.approx(um + rate * dt, abs=1e-12)
+        else:
+            assert jw == -1
+    assert inside > 20

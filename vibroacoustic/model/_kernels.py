@@ -301,38 +301,64 @@ def ball_direction_table(n_balls: int) -> np.ndarray:
 def race_force(t, dx, dy, c0, s0, pt, tab, o):
     """Hertz forces (N) and contact bitmask, Eqs. (2)–(6), without slip, exponent 3/2, healthy or race defect.
 
+    :func:`race_force_at` with the defect-window ball of time t (:func:`window_position`, :func:`window_beta`).
+    """
+    jw, um = window_position(t, pt)
+    return race_force_at(dx, dy, c0, s0, pt, tab, o, jw, window_beta(um, pt) if jw >= 0 else 0.0)
+
+
+@njit(cache=True, inline="always", fastmath=_FMV)
+def window_position(t, pt):
+    """The ball inside the defect window at time t and its angle past the leading edge: (j, u) in (−, rad).
+
+    With the defect angle u = (ω_c t − ω_s t − ε) mod 2π of ball 0 (inner race) or (ω_c t − ε) mod 2π (outer
+    race), ball j sits at u + 2πj/M, so the nearest ball past the edge is j = (M − ⌊u/spacing⌋) mod M, at
+    u − ⌊u/spacing⌋·spacing.  Only this ball can be inside the window, since :func:`specialised_contact`
+    requires the window to be shorter than the ball spacing.  j = −1 when that ball is outside the window (u is
+    still its angle), (−1, 0) without a race defect.
+    """
+    if pt[T_UWIDTH] < 0.0:
+        return -1, 0.0
+    nb = int(pt[P_NB])
+    spacing = pt[T_SPACING]
+    # np.floor stays in floating point (math.floor returns an int: two conversions per call)
+    x = pt[P_WC] * t - pt[T_WSU] * t - pt[P_FEPS]
+    u = x - TWO_PI * np.floor(x * (1.0 / TWO_PI))
+    q = np.floor(u * pt[T_ISPACING])
+    um = u - q * spacing
+    if um < 0.0:
+        um += spacing
+        q -= 1.0
+    elif um >= spacing:
+        um -= spacing
+        q += 1.0
+    if um > pt[T_UWIDTH]:
+        return -1, um
+    jw = nb - int(q)  # q in [0, M-1]: the ball (M - q) mod M, without an integer division
+    if jw >= nb:
+        jw -= nb
+    return jw, um
+
+
+@njit(cache=True, inline="always", fastmath=_FMV)
+def window_beta(um, pt):
+    """Eq. (5): extra clearance β (m) of a ball ``um`` rad past the defect's leading edge (0 outside the window)."""
+    if um > pt[T_UWIDTH]:
+        return 0.0
+    return pt[P_FDEPTH] * math.sin(math.pi * max(um, 0.0) / pt[P_FGAMMA])
+
+
+@njit(cache=True, inline="always", fastmath=_FMV)
+def race_force_at(dx, dy, c0, s0, pt, tab, o, jw, beta):
+    """Hertz forces (N) and contact bitmask, Eqs. (2)–(6), given ball ``jw``'s extra clearance ``beta`` (m).
+
     The same sums as :func:`contact_force_mask`, written without branches so that LLVM vectorises them over
     the balls: ball j's direction is (cos, sin)(ω_c t + 2πj/M) = rotation of (c0, s0) by the fixed offsets in
     ``tab[o:o + 2 N_LANES]`` (:func:`ball_direction_table`; the padded slots j ≥ M have zero direction, hence
-    α = −clearance and no force), and the force is k_b·max(α, 0)^{3/2}.  Only one ball can be inside the defect
-    window at a time, because :func:`specialised_contact` requires the window to be shorter than the ball spacing:
-    with the defect angle u = (ω_c t − ω_s t − ε) mod 2π (inner race) or (ω_c t − ε) mod 2π (outer race), that
-    ball is j = (M − ⌊u/spacing⌋) mod M, at u − ⌊u/spacing⌋·spacing past the leading edge.
+    α = −clearance and no force), and the force is k_b·max(α, 0)^{3/2}.
     """
-    nb = int(pt[P_NB])
     kb = pt[P_KB]
     clear = pt[P_CLEAR]
-    width = pt[T_UWIDTH]
-    spacing = pt[T_SPACING]
-    jw = -1
-    beta = 0.0
-    if width >= 0.0:
-        # np.floor stays in floating point (math.floor returns an int: two conversions per call)
-        x = pt[P_WC] * t - pt[T_WSU] * t - pt[P_FEPS]
-        u = x - TWO_PI * np.floor(x * (1.0 / TWO_PI))
-        q = np.floor(u * pt[T_ISPACING])
-        um = u - q * spacing
-        if um < 0.0:
-            um += spacing
-            q -= 1.0
-        elif um >= spacing:
-            um -= spacing
-            q += 1.0
-        if um <= width:
-            jw = nb - int(q)  # q in [0, M-1]: the ball (M - q) mod M, without an integer division
-            if jw >= nb:
-                jw -= nb
-            beta = pt[P_FDEPTH] * math.sin(math.pi * um / pt[P_FGAMMA])
     fx = 0.0
     fy = 0.0
     mask = 0
@@ -652,13 +678,14 @@ W_SIZE = W_TAB + W_DIRS
 
 
 @njit(cache=True, inline="always", fastmath=_FMV)
-def _accels_at(ts, w, o, cc, sc, cw, sw, p, slip, gen, pt):
+def _accels_at(ts, w, o, cc, sc, cw, sw, p, slip, gen, pt, jw, beta):
     """Accelerations of Eq. (1) (m/s²) and the contact mask at time ``ts`` for the state stored in ``w[o:o+12]``.
 
-    ``gen is None`` selects :func:`race_force`, else :func:`contact_force_mask` (see :func:`integrate_chunk`).
+    ``gen is None`` selects :func:`race_force_at` with ball ``jw`` inside the defect window at extra clearance
+    ``beta`` (m), else :func:`contact_force_mask` (see :func:`integrate_chunk`).
     """
     if gen is None:
-        fx, fy, mask = race_force(ts, w[o + 4] - w[o + 2], w[o + 5] - w[o + 3], cc, sc, pt, w, W_TAB)
+        fx, fy, mask = race_force_at(w[o + 4] - w[o + 2], w[o + 5] - w[o + 3], cc, sc, pt, w, W_TAB, jw, beta)
     else:
         fx, fy, mask = contact_force_mask(ts, w[o + 4] - w[o + 2], w[o + 5] - w[o + 3], p, slip, cc, sc)
     a0, a1, a2, a3, a4, a5 = lin_accels(w[o], w[o + 1], w[o + 2], w[o + 3], w[o + 4], w[o + 5], w[o + 6], w[o + 7],
@@ -748,7 +775,9 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
         tk = t_out[i_out]
         cc, sc = rot_small(cc0, sc0, wc * (tk - t))
         cw, sw = rot_small(cw0, sw0, ws * (tk - t))
-        a0, a1, a2, a3, a4, a5, _ = _accels_at(tk, w, W_T, cc, sc, cw, sw, p, slip, gen, pt)
+        jwk, umk = window_position(tk, pt)
+        a0, a1, a2, a3, a4, a5, _ = _accels_at(tk, w, W_T, cc, sc, cw, sw, p, slip, gen, pt, jwk,
+                                               window_beta(umk, pt) if jwk >= 0 else 0.0)
         for m in range(6):
             disp[i_out, m] = w[W_T + m]
             vel[i_out, m] = w[W_T + 6 + m]
@@ -771,6 +800,12 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
             h = 0.5 * dt_ev
         forced = False
         t_new = t_ev if land else t + h
+        # the ball inside the defect window, found once per step at its midpoint: steps land on the window's
+        # edges, so that ball and whether it is inside stay the same over the step while its angle past the
+        # leading edge grows linearly (rate ω_c − ω_s for an inner-race defect, ω_c for an outer-race one)
+        t_mid = t + 0.5 * h
+        jwm, umm = window_position(t_mid, pt)
+        ru = pt[P_WC] - pt[T_WSU]
         cc1, sc1 = rot_small(cc0, sc0, wc * h)
         cw1, sw1 = rot_small(cw0, sw0, ws * h)
         # every stage's angles up front: independent of the stage values, so they overlap instead of each sitting
@@ -814,7 +849,8 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
             else:
                 ts = t + _C[st] * h
                 cc, sc, cw, sw = rot[st - 1, 0], rot[st - 1, 1], rot[st - 1, 2], rot[st - 1, 3]
-            a0, a1, a2, a3, a4, a5, mask1 = _accels_at(ts, w, W_T, cc, sc, cw, sw, p, slip, gen, pt)
+            bst = window_beta(umm + ru * (ts - t_mid), pt) if jwm >= 0 else 0.0
+            a0, a1, a2, a3, a4, a5, mask1 = _accels_at(ts, w, W_T, cc, sc, cw, sw, p, slip, gen, pt, jwm, bst)
             for m in range(6):
                 w[W_K + st * n + m] = w[W_T + 6 + m]
             w[W_K + st * n + 6] = a0
@@ -885,7 +921,8 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
                                                                                        + th1 * w[dm + 3 * n])))
                     cc, sc = rot_small(cc0, sc0, wc * (tk - t))
                     cw, sw = rot_small(cw0, sw0, ws * (tk - t))
-                    a0, a1, a2, a3, a4, a5, _ = _accels_at(tk, w, W_T, cc, sc, cw, sw, p, slip, gen, pt)
+                    bk = window_beta(umm + ru * (tk - t_mid), pt) if jwm >= 0 else 0.0
+                    a0, a1, a2, a3, a4, a5, _ = _accels_at(tk, w, W_T, cc, sc, cw, sw, p, slip, gen, pt, jwm, bk)
                     for m in range(6):
                         disp[i_out, m] = w[W_T + m]
                         vel[i_out, m] = w[W_T + 6 + m]
