@@ -674,7 +674,8 @@ def _eval_rhs(gen, t, y, p, slip, pt, w, out):
 W_Y, W_T, W_1, W_K = 0, N_STATE, 2 * N_STATE, 3 * N_STATE
 W_D = W_K + 7 * N_STATE
 W_TAB = W_D + 4 * N_STATE  # ball-direction table of race_force (ball_direction_table)
-W_SIZE = W_TAB + W_DIRS
+W_B = W_TAB + W_DIRS  # β of the defect-window ball at stages 1-6 (index W_B + stage)
+W_SIZE = W_B + 7
 
 
 @njit(cache=True, inline="always", fastmath=_FMV)
@@ -806,6 +807,10 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
         t_mid = t + 0.5 * h
         jwm, umm = window_position(t_mid, pt)
         ru = pt[P_WC] - pt[T_WSU]
+        # β of that ball at every stage, up front (a sine each, off the chain of force evaluations)
+        for st in range(1, 7):
+            w[W_B + st] = window_beta(umm + ru * ((t_new if st >= 5 else t + _C[st] * h) - t_mid), pt) \
+                if jwm >= 0 else 0.0
         cc1, sc1 = rot_small(cc0, sc0, wc * h)
         cw1, sw1 = rot_small(cw0, sw0, ws * h)
         # every stage's angles up front: independent of the stage values, so they overlap instead of each sitting
@@ -849,8 +854,8 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
             else:
                 ts = t + _C[st] * h
                 cc, sc, cw, sw = rot[st - 1, 0], rot[st - 1, 1], rot[st - 1, 2], rot[st - 1, 3]
-            bst = window_beta(umm + ru * (ts - t_mid), pt) if jwm >= 0 else 0.0
-            a0, a1, a2, a3, a4, a5, mask1 = _accels_at(ts, w, W_T, cc, sc, cw, sw, p, slip, gen, pt, jwm, bst)
+            a0, a1, a2, a3, a4, a5, mask1 = _accels_at(ts, w, W_T, cc, sc, cw, sw, p, slip, gen, pt, jwm,
+                                                       w[W_B + st])
             for m in range(6):
                 w[W_K + st * n + m] = w[W_T + 6 + m]
             w[W_K + st * n + 6] = a0
