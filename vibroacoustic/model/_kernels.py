@@ -694,7 +694,9 @@ def _accels_at(ts, w, o, cc, sc, cw, sw, p, slip, gen, pt, jw, beta):
     return a0, a1, a2, a3, a4, a5, mask
 
 
-@njit(cache=True, fastmath=_FMV)
+# error_model="numpy": IEEE results instead of a zero-divisor test before every division (no divisor here can be
+# zero: tolerances and steps are positive); non-finite states are still caught by the explicit checks
+@njit(cache=True, fastmath=_FMV, error_model="numpy")
 def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max_steps, disp, vel, acc, stats,
                     yscale, tau):
     """Advance the state ``y`` (in place) from ``t`` past ``t_out[i1-1]``, filling the outputs from row ``i0`` on.
