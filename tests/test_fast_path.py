@@ -329,3 +329,11 @@ def test_window_position_against_every_ball(kind):
         else:
             assert jw == -1
     assert inside > 20
+
+
+def test_sine_series_of_the_defect_profile():
+    # sin_0_pi replaces libm's sine in Eq. (5) on the fast path: Taylor series to y^17 on [0, pi/2] after folding,
+    # remainder below (pi/2)^19/19! = 4.4e-14 (plus round-off)
+    x = np.linspace(0.0, math.pi, 20001)
+    got = np.array([K.sin_0_pi(v) for v in x])
+    assert np.max(np.abs(got - np.sin(x))) < 5e-14

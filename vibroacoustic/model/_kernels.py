@@ -345,7 +345,20 @@ def window_beta(um, pt):
     """Eq. (5): extra clearance β (m) of a ball ``um`` rad past the defect's leading edge (0 outside the window)."""
     if um > pt[T_UWIDTH]:
         return 0.0
-    return pt[P_FDEPTH] * math.sin(math.pi * max(um, 0.0) / pt[P_FGAMMA])
+    return pt[P_FDEPTH] * sin_0_pi(math.pi * max(um, 0.0) / pt[P_FGAMMA])
+
+
+@njit(cache=True, inline="always", fastmath=_FMV)
+def sin_0_pi(x):
+    """The sine of 0 ≤ x ≤ π (the argument of Eq. 5), by its Taylor series after folding x onto [0, π/2].
+
+    Terms up to y¹⁷; the remainder is below (π/2)¹⁹/19! = 4.4×10⁻¹⁴ (``tests/test_fast_path.py``).  Cheaper
+    than the libm call: 2-3 % of a whole run in an interleaved A/B.
+    """
+    y = min(x, math.pi - x)
+    y2 = y * y
+    return y * (1.0 - y2 / 6.0 * (1.0 - y2 / 20.0 * (1.0 - y2 / 42.0 * (1.0 - y2 / 72.0 * (1.0 - y2 / 110.0 * (
+        1.0 - y2 / 156.0 * (1.0 - y2 / 210.0 * (1.0 - y2 / 272.0))))))))
 
 
 @njit(cache=True, inline="always", fastmath=_FMV)
