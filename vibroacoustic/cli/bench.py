@@ -30,7 +30,8 @@ def run(args) -> int:
     print(f"scenario: {res['scenario']}, output {res['output_rate_hz']:.0f} Hz")
     print(f"reference solve_ivp DOP853 : {res['reference_ms_per_sim_s']:10.1f} ms per simulated second")
     print(f"fast numba Tsit5           : {res['fast_ms_per_sim_s']:10.2f} ms per simulated second "
-          f"({res['real_time_factor']:.0f}x real time, rtol {res['fast_rtol']:.2g})")
+          f"({res['real_time_factor']:.0f}x real time, rtol {res['fast_rtol']:.2g}; best of {res['fast_repeats']}, "
+          f"median {res['fast_ms_per_sim_s_median']:.2f} ms)")
     print(f"  per simulated second: {res['fast_steps_per_sim_s']:.0f} steps, {res['fast_rejected_per_sim_s']:.0f} "
           f"rejected, {res['fast_rhs_calls_per_sim_s']:.0f} rhs calls, landings on "
           f"{res['fast_kink_landings_per_sim_s']:.0f} defect edges and {res['fast_contact_landings_per_sim_s']:.0f} "

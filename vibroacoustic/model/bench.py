@@ -24,13 +24,14 @@ def relative_l2(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def run_benchmark(reference_duration: float = 0.2, fast_duration: float = 2.0, output_rate: float = 50_000.0,
-                  repeats: int = 3) -> dict:
+                  repeats: int = 5) -> dict:
     """Time both paths and compare them; returns a dict of the figures (ms per simulated second, errors).
 
     The reference runs ``reference_duration`` simulated seconds (it takes ~20 s per simulated second); the fast
-    path runs the same span for the accuracy check and ``fast_duration`` seconds, best of ``repeats``, for the
-    timing (after one warm-up call so JIT compilation — cached on disk — is not counted).  Times are wall-clock
-    times of the whole :func:`simulate` call (output arrays and accelerations included), on one core.
+    path runs the same span for the accuracy check and ``fast_duration`` seconds, best (and median) of
+    ``repeats``, for the timing (after one warm-up call so JIT compilation — cached on disk — is not counted).
+    Times are wall-clock times of the whole :func:`simulate` call (output arrays and accelerations included), on
+    one core.
     """
     fault = Fault("outer", 3 * MM)
     sc_ref = Scenario(fault=fault, duration=reference_duration, transient=0.0, output_rate=output_rate)
@@ -45,10 +46,12 @@ def run_benchmark(reference_duration: float = 0.2, fast_duration: float = 2.0, o
     sc_fast = sc_ref.with_(duration=fast_duration)
     best = np.inf
     stats = {}
+    walls = []
     for _ in range(repeats):
         t0 = time.perf_counter()
         r = simulate(sc_fast, progress=False)
         w = time.perf_counter() - t0
+        walls.append(w)
         if w < best:
             best, stats = w, r.meta["solver"]
     fast_ms = 1e3 * best / fast_duration
@@ -58,6 +61,8 @@ def run_benchmark(reference_duration: float = 0.2, fast_duration: float = 2.0, o
         "output_rate_hz": output_rate,
         "reference_ms_per_sim_s": ref_ms,
         "fast_ms_per_sim_s": fast_ms,
+        "fast_ms_per_sim_s_median": 1e3 * float(np.median(walls)) / fast_duration,
+        "fast_repeats": repeats,
         "speedup": ref_ms / fast_ms,
         "real_time_factor": 1e3 / fast_ms,
         "first_call_s": warm,
