@@ -41,6 +41,16 @@ def test_fast_matches_reference_defect_at_worst_position(position):
         assert rel_l2(fast.acc(dof), ref.acc(dof)) <= 1e-4, dof
 
 
+def test_weakly_excited_direction_meets_acceptance_with_tighter_rtol():
+    # the documented remedy (default_tolerances): a 3 mm inner-race defect at epsilon = 0 leaves the outer ring's
+    # x motion weak; at the default rtol its acceleration is 3.3e-4 off (relative L2), rtol = 6e-8 gives 4.9e-5
+    sc = Scenario(fault=Fault("inner", 3e-3, position=0.0), duration=0.2, transient=0.0)
+    ref = simulate(sc, method="reference")
+    fast = simulate(sc, rtol=6e-8, progress=False)
+    for dof in ("x_p", "y_p", "x_o", "y_o"):
+        assert rel_l2(fast.acc(dof), ref.acc(dof)) <= 1e-4, dof
+
+
 def test_reference_is_converged(outer3_reference):
     # the reference itself: tightening its tolerance 10x changes the accelerations far below the 1e-4 target
     sc, ref = outer3_reference

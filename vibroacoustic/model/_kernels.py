@@ -463,7 +463,8 @@ def ball_alpha(j, t, dx, dy, p, slip, c0, s0):
 def _alpha_dense(j, th, t, h, y, d1, d2, d3, d4, p, slip, cc0, sc0, coff, soff):
     """α_j (m) on the step's continuous extension at t + θh; ``coff, soff`` = cos, sin of 2π j/M.
 
-    Without slip, for a healthy bearing or a race defect, the same arithmetic as :func:`race_force`; otherwise
+    Without slip, for a healthy bearing or a race defect, the formulas of :func:`race_force` (with libm sine and
+    ``math.floor``); otherwise
     :func:`ball_alpha`.
     """
     th1 = 1.0 - th
@@ -822,10 +823,12 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
         t_mid = t + 0.5 * h
         jwm, umm = window_position(t_mid, pt)
         ru = pt[P_WC] - pt[T_WSU]
-        # β of that ball at every stage, up front (a sine each, off the chain of force evaluations)
+        # β of that ball at every stage, up front (a sine each, off the chain of force evaluations); the angle is
+        # held inside the window, so that a stage on an edge the step lands on takes the step's own side of it
+        # (the printed half window's β jumps at its trailing edge; rounding must not pick the far side)
         for st in range(1, 7):
-            w[W_B + st] = window_beta(umm + ru * ((t_new if st >= 5 else t + _C[st] * h) - t_mid), pt) \
-                if jwm >= 0 else 0.0
+            w[W_B + st] = window_beta(min(umm + ru * ((t_new if st >= 5 else t + _C[st] * h) - t_mid),
+                                          pt[T_UWIDTH]), pt) if jwm >= 0 else 0.0
         cc1, sc1 = rot_small(cc0, sc0, wc * h)
         cw1, sw1 = rot_small(cw0, sw0, ws * h)
         # every stage's angles up front: independent of the stage values, so they overlap instead of each sitting
@@ -941,7 +944,7 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
                                                                                        + th1 * w[dm + 3 * n])))
                     cc, sc = rot_small(cc0, sc0, wc * (tk - t))
                     cw, sw = rot_small(cw0, sw0, ws * (tk - t))
-                    bk = window_beta(umm + ru * (tk - t_mid), pt) if jwm >= 0 else 0.0
+                    bk = window_beta(min(umm + ru * (tk - t_mid), pt[T_UWIDTH]), pt) if jwm >= 0 else 0.0
                     a0, a1, a2, a3, a4, a5, _ = _accels_at(tk, w, W_T, cc, sc, cw, sw, p, slip, gen, pt, jwm, bk)
                     for m in range(6):
                         disp[i_out, m] = w[W_T + m]

@@ -35,16 +35,18 @@ _SCALE_REVOLUTIONS = 5.0  # forgetting time of the error norm's peak scale, in s
 def default_tolerances(method: str) -> tuple[float, np.ndarray]:
     """Relative tolerance and per-state absolute tolerances (m, m/s) of a method.
 
-    The fast path's rtol = 6×10⁻⁷ meets the 10⁻⁴ relative-L2 acceptance on accelerations with margin for every
-    defect position tried: on the Table 1 scenario with a 3 mm outer-race defect the largest error, on ẍ_o, is
-    3.5×10⁻⁵ at the default ε = 270° and at 90°, 7.3×10⁻⁵ at ε = 0 and 7.7×10⁻⁵ at ε = 180°, the worst positions
-    found (8×10⁻⁷ gave 5.0×10⁻⁵ and 8.9×10⁻⁵, too close to the limit, for ≈ 6 % fewer steps; 5×10⁻⁷ gives
-    3.0×10⁻⁵ and 5.8×10⁻⁵ for ≈ 3 % more).  The tolerance is relative to each state's recent peak (see
+    The fast path's rtol = 6×10⁻⁷ meets the 10⁻⁴ relative-L2 acceptance on accelerations (issue 2: Table 1, 3 mm
+    outer-race defect) with margin at every position of that defect tried: the largest error, on ẍ_o, is 3.5×10⁻⁵
+    at the default ε = 270° and at 90°, 7.3×10⁻⁵ at ε = 0 and 7.7×10⁻⁵ at ε = 180°, the worst positions found
+    (8×10⁻⁷ gave 5.0×10⁻⁵ and 8.9×10⁻⁵, too close to the limit, for ≈ 6 % fewer steps; 5×10⁻⁷ gives 3.0×10⁻⁵
+    and 5.8×10⁻⁵ for ≈ 3 % more).  The tolerance is relative to each state's recent peak (see
     :func:`~vibroacoustic.model._kernels.integrate_chunk`), which evens the error out across defect positions.
     The error falls roughly like rtol^0.7-1; it is checked in ``tests/test_simulate.py`` and printed by
-    ``vibroacoustic bench``.  A weakly excited direction has a larger error relative to its own small signal (1 mm
-    defect: ẍ_o at 1.3×10⁻⁴ relative L2; pass a smaller ``rtol`` there, 2×10⁻⁷ gives 5.8×10⁻⁵).  The reference
-    uses 10⁻¹⁰.
+    ``vibroacoustic bench``.  Weakly excited directions have larger errors relative to their own small signals
+    (0.2 s runs against the reference): ẍ_o at 3.3×10⁻⁴ for a 3 mm inner-race defect at ε = 0 (full or printed
+    half window), 2.0×10⁻⁴ for the outer-race half window at ε = 0, 1.3×10⁻⁴ for a 1 mm outer-race defect; ÿ_o
+    at 2.7×10⁻⁴ for the physical preset's 3 mm inner-race defect at ε = 1 rad.  Pass ``rtol=6e-8`` there: 1.7-4.9×10⁻⁵
+    for ≈ 50 % more steps.  The reference uses 10⁻¹⁰.
     """
     if method == "fast":
         rtol = 6e-7
