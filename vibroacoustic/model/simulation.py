@@ -193,7 +193,9 @@ def simulate(
     else:
         rtol = rtol_d
     n = int(round(scenario.duration * scenario.output_rate)) + 1
-    t_out = t0 + np.arange(n) / scenario.output_rate
+    t_out = np.arange(n, dtype=float)  # in place below: one fresh array instead of three (page faults)
+    t_out /= scenario.output_rate
+    t_out += t0
     y = initial_state(scenario) if y0 is None else np.array(y0, dtype=float)
     if y.shape != (K.N_STATE,) or not np.all(np.isfinite(y)):
         raise InputError("y0 must be 12 finite numbers (6 displacements in m, 6 velocities in m/s)")
