@@ -304,7 +304,7 @@ def race_force(t, dx, dy, c0, s0, pt, tab, o):
     :func:`race_force_at` with the defect-window ball of time t (:func:`window_position`, :func:`window_beta`).
     """
     jw, um = window_position(t, pt)
-    return race_force_at(dx, dy, c0, s0, pt, tab, o, jw, window_beta(um, pt) if jw >= 0 else 0.0)
+    return race_force_at(dx, dy, c0, s0, pt, tab, o, jw, window_beta(um, pt))
 
 
 @njit(cache=True, inline="always", fastmath=_FMV)
@@ -342,7 +342,10 @@ def window_position(t, pt):
 
 @njit(cache=True, inline="always", fastmath=_FMV)
 def window_beta(um, pt):
-    """Eq. (5): extra clearance β (m) of a ball ``um`` rad past the defect's leading edge (0 outside the window)."""
+    """Eq. (5): extra clearance β (m) of a ball ``um`` rad past the defect's leading edge (0 outside the window).
+
+    Also 0 without a race defect, where :func:`window_position` gives ``um`` = 0 and the width is −1.
+    """
     if um > pt[T_UWIDTH]:
         return 0.0
     return pt[P_FDEPTH] * sin_0_pi(math.pi * max(um, 0.0) / pt[P_FGAMMA])
@@ -464,8 +467,7 @@ def _alpha_dense(j, th, t, h, y, d1, d2, d3, d4, p, slip, cc0, sc0, coff, soff):
     """α_j (m) on the step's continuous extension at t + θh; ``coff, soff`` = cos, sin of 2π j/M.
 
     Without slip, for a healthy bearing or a race defect, the formulas of :func:`race_force` (with libm sine and
-    ``math.floor``); otherwise
-    :func:`ball_alpha`.
+    ``math.floor``); otherwise :func:`ball_alpha`.
     """
     th1 = 1.0 - th
     xo = y[2] + th * (d1[2] + th1 * (d2[2] + th * (d3[2] + th1 * d4[2])))
@@ -766,6 +768,7 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
     if gen is None:
         fill_ball_directions(w, W_TAB, int(p[P_NB]))
     rot = np.empty((4, 4))  # cos/sin of the cage and shaft angles at stages 2-5 of the current step
+    ru = pt[P_WC] - pt[T_WSU]  # rate of the defect angle u (rad/s; see window_position)
     xlim = p[P_XLIM]
     wc = p[P_WC]
     ws = p[P_WS]
@@ -794,7 +797,7 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
         cw, sw = rot_small(cw0, sw0, ws * (tk - t))
         jwk, umk = window_position(tk, pt)
         a0, a1, a2, a3, a4, a5, _ = _accels_at(tk, w, W_T, cc, sc, cw, sw, p, slip, gen, pt, jwk,
-                                               window_beta(umk, pt) if jwk >= 0 else 0.0)
+                                               window_beta(umk, pt))
         for m in range(6):
             disp[i_out, m] = w[W_T + m]
             vel[i_out, m] = w[W_T + 6 + m]
@@ -822,7 +825,6 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
         # leading edge grows linearly (rate ω_c − ω_s for an inner-race defect, ω_c for an outer-race one)
         t_mid = t + 0.5 * h
         jwm, umm = window_position(t_mid, pt)
-        ru = pt[P_WC] - pt[T_WSU]
         # β of that ball at every stage, up front (a sine each, off the chain of force evaluations); the angle is
         # held inside the window, so that a stage on an edge the step lands on takes the step's own side of it
         # (the printed half window's β jumps at its trailing edge; rounding must not pick the far side)
