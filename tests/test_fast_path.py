@@ -307,7 +307,8 @@ def test_specialised_loop_only_with_one_ball_in_the_window():
 def test_window_position_against_every_ball(kind):
     # window_position picks the one ball inside the defect window analytically; a search over every ball's angle
     # past the leading edge (Eq. 5's u for each ball) must agree, and between two instants with no edge crossing
-    # the angle grows linearly at the defect's relative rate (what the stepper uses within a step)
+    # the angle grows linearly at the defect's relative rate (what the stepper uses within a step). Tolerance: the
+    # round-off of the angles, ω·t up to ≈ 250 rad here, is ≈ 1e-13 rad
     sc = Scenario(fault=Fault(kind, 3e-3))
     p = pack_parameters(sc)
     pt = K.param_tuple(p)
