@@ -35,10 +35,16 @@ N_STATE = 12
 STATUS_OK, STATUS_NONFINITE, STATUS_DIVERGED, STATUS_STEP_UNDERFLOW, STATUS_MAX_STEPS = 0, 1, 2, 3, 4
 
 TWO_PI = 2.0 * math.pi
+
+# Kernels that take arrays but allocate none are compiled with ``_nrt=False`` (numba's switch for its reference-
+# counting runtime): with it on, every call of one from another (e.g. the continuous-extension α in the root finder
+# of a contact change) increments and decrements the reference count of each array argument atomically; on the
+# Table 1 bench those atomic operations took 6 % of the whole run (measured in an interleaved A/B, same results to
+# the bit).
 LOG_1EM4 = math.log(1e-4)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def defect_beta(u, depth, gamma, width):
     """Eq. (5): extra clearance β of a ball at angle u = mod(φ − ε, 2π) past the defect's leading edge (m).
 
@@ -50,7 +56,7 @@ def defect_beta(u, depth, gamma, width):
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def contact_force(t, dx, dy, p, slip, c0, s0):
     """Sum of the Hertz ball forces of Eq. (2) on the inner ring (N), returned as (F_x, F_y).
 
@@ -60,7 +66,7 @@ def contact_force(t, dx, dy, p, slip, c0, s0):
     return fx, fy
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def contact_force_mask(t, dx, dy, p, slip, c0, s0):
     """Sum of the Hertz ball forces of Eq. (2) on the inner ring (N) and the contact bitmask: (F_x, F_y, mask).
 
@@ -151,7 +157,7 @@ def contact_force_mask(t, dx, dy, p, slip, c0, s0):
     return fx, fy, mask
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def rhs(t, y, p, slip, out):
     """Right-hand side of Eq. (1) as a first-order system; writes dy/dt into ``out`` (m/s, m/s²).
 
@@ -187,7 +193,7 @@ def rot_small(c, s, delta):
     return c * cd - s * sd, s * cd + c * sd
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def rhs_trig(t, y, p, slip, out, cc, sc, cw, sw):
     """:func:`rhs` with cos/sin of the cage angle (cc, sc) and of the shaft angle (cw, sw) given."""
     xp, yp, xo, yo, xi, yi = y[0], y[1], y[2], y[3], y[4], y[5]
@@ -417,7 +423,7 @@ def lin_accels(xp, yp, xo, yo, xi, yi, vxp, vyp, vxo, vyo, vxi, vyi, fx, fy, cw,
             (-fy - by + fuy) * pt[T_IMI] - g)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def ball_alpha(j, t, dx, dy, p, slip, c0, s0):
     """Approach α_j of ball ``j`` (0-based) of Eq. (4) (m), positive in contact; same formulas as the force loops."""
     nb = int(p[P_NB])
@@ -462,7 +468,7 @@ def ball_alpha(j, t, dx, dy, p, slip, c0, s0):
     return alpha
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _alpha_dense(j, th, t, h, y, d1, d2, d3, d4, p, slip, cc0, sc0, coff, soff):
     """α_j (m) on the step's continuous extension at t + θh; ``coff, soff`` = cos, sin of 2π j/M.
 
@@ -496,7 +502,7 @@ def _alpha_dense(j, th, t, h, y, d1, d2, d3, d4, p, slip, cc0, sc0, coff, soff):
     return alpha
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def first_contact_change(changed, t, h, y, d1, d2, d3, d4, p, slip, cc0, sc0):
     """Earliest θ in [0, 1] at which a ball of bitmask ``changed`` gains or loses contact inside a step.
 
@@ -549,7 +555,7 @@ def first_contact_change(changed, t, h, y, d1, d2, d3, d4, p, slip, cc0, sc0):
     return th_min
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _next_crossing(u, rate, edge):
     """Time (s) until an angle u moving at ``rate`` (rad/s) next passes ``edge`` modulo 2π; inf if it stands still."""
     if rate > 0.0:
@@ -559,7 +565,7 @@ def _next_crossing(u, rate, edge):
     return math.inf
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def next_kink(t, p, slip):
     """First time after ``t`` (s) at which the right-hand side is not smooth in time; ``inf`` if never.
 
@@ -658,7 +664,7 @@ def _nested_dense_coefficients():
 _D = _nested_dense_coefficients()
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _eval_rhs(gen, t, y, p, slip, pt, w, out):
     """dy/dt at (t, y) into ``out`` with exact trig (start of a chunk, after a jump); returns the contact mask.
 

@@ -229,9 +229,9 @@ def _run_fast(y, t_out, p, slip, rtol, atol, h_max, progress):
     Returns displacement (m), velocity (m/s) and acceleration (m/s²) arrays of shape (n, 6) and solver counts.
     """
     n = t_out.shape[0]
-    disp = np.empty((n, 6))
-    vel = np.empty((n, 6))
-    acc = np.empty((n, 6))
+    # one block for the three outputs: NumPy asks for transparent huge pages on the 2 MiB-aligned interior of a
+    # large allocation, so one block of 3 × n × 6 floats faults in far fewer pages than three (n, 6) arrays
+    disp, vel, acc = np.empty((3, n, 6))
     stats = np.zeros(5, dtype=np.int64)
     rtol_v = np.full(K.N_STATE, float(rtol))
     gen = None if K.specialised_contact(p) else slip  # None: the stepper compiled with the specialised loop
