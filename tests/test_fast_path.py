@@ -123,7 +123,6 @@ def test_first_contact_change_finds_the_crossing():
     y[4], y[5] = 0.0, -6e-6  # inside the clearance
     d = np.zeros((4, 12))
     d[0, 5] = -6e-6  # moves down to -12 um: the balls around 6 o'clock come into contact
-    zero = np.zeros(12)
 
     def alpha(theta, j):
         return _reference_alpha(ref, t + theta * h, 0.0, y[5] + theta * d[0, 5])[j]
@@ -134,9 +133,9 @@ def test_first_contact_change_finds_the_crossing():
     assert changed
     expect = min(brentq(alpha, 0, 1, args=(j,), xtol=1e-12) for j in range(a0.size) if (changed >> j) & 1)
     cc0, sc0 = math.cos(p[K.P_WC] * t), math.sin(p[K.P_WC] * t)
-    th = K.first_contact_change(changed, t, h, y, d[0], d[1], d[2], d[3], p, slip, cc0, sc0)
+    th = K.first_contact_change(changed, t, h, y, d.ravel(), 0, p, slip, cc0, sc0)
     assert_allclose(th, expect, atol=1e-6)
-    assert K.first_contact_change(0, t, h, y, zero, zero, zero, zero, p, slip, cc0, sc0) == 1.0
+    assert K.first_contact_change(0, t, h, y, np.zeros(48), 0, p, slip, cc0, sc0) == 1.0
 
 
 def _run(p, slip, gen, t_out, cuts):

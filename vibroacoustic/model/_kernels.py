@@ -469,17 +469,18 @@ def ball_alpha(j, t, dx, dy, p, slip, c0, s0):
 
 
 @njit(cache=True, _nrt=False)
-def _alpha_dense(j, th, t, h, y, d1, d2, d3, d4, p, slip, cc0, sc0, coff, soff):
+def _alpha_dense(j, th, t, h, y, d, o, p, slip, cc0, sc0, coff, soff):
     """α_j (m) on the step's continuous extension at t + θh; ``coff, soff`` = cos, sin of 2π j/M.
 
     Without slip, for a healthy bearing or a race defect, the formulas of :func:`race_force` (with libm sine and
     ``math.floor``); otherwise :func:`ball_alpha`.
     """
     th1 = 1.0 - th
-    xo = y[2] + th * (d1[2] + th1 * (d2[2] + th * (d3[2] + th1 * d4[2])))
-    yo = y[3] + th * (d1[3] + th1 * (d2[3] + th * (d3[3] + th1 * d4[3])))
-    xi = y[4] + th * (d1[4] + th1 * (d2[4] + th * (d3[4] + th1 * d4[4])))
-    yi = y[5] + th * (d1[5] + th1 * (d2[5] + th * (d3[5] + th1 * d4[5])))
+    n = N_STATE
+    xo = y[2] + th * (d[o + 2] + th1 * (d[o + n + 2] + th * (d[o + 2 * n + 2] + th1 * d[o + 3 * n + 2])))
+    yo = y[3] + th * (d[o + 3] + th1 * (d[o + n + 3] + th * (d[o + 2 * n + 3] + th1 * d[o + 3 * n + 3])))
+    xi = y[4] + th * (d[o + 4] + th1 * (d[o + n + 4] + th * (d[o + 2 * n + 4] + th1 * d[o + 3 * n + 4])))
+    yi = y[5] + th * (d[o + 5] + th1 * (d[o + n + 5] + th * (d[o + 2 * n + 5] + th1 * d[o + 3 * n + 5])))
     c, s = rot_small(cc0, sc0, p[P_WC] * th * h)
     tt = t + th * h
     kind = int(p[P_FKIND])
@@ -503,11 +504,13 @@ def _alpha_dense(j, th, t, h, y, d1, d2, d3, d4, p, slip, cc0, sc0, coff, soff):
 
 
 @njit(cache=True, _nrt=False)
-def first_contact_change(changed, t, h, y, d1, d2, d3, d4, p, slip, cc0, sc0):
+def first_contact_change(changed, t, h, y, d, o, p, slip, cc0, sc0):
     """Earliest θ in [0, 1] at which a ball of bitmask ``changed`` gains or loses contact inside a step.
 
     Solves α_j(t + θh) = 0 (Eq. 4 on the 4th-order continuous extension ``y + θ(d1 + (1−θ)(d2 + θ(d3 +
     (1−θ)d4)))``) by the Illinois variant of regula falsi to |Δθ| < 1e-7; returns 1.0 if no sign change is found.
+    The coefficient vectors d1..d4 (12 each) sit one after the other in ``d`` from offset ``o`` (the stepper's work
+    array: no slices, whose reference counts would cost atomic operations at every call).
     """
     nb = int(p[P_NB])
     th_min = 1.0
@@ -518,8 +521,8 @@ def first_contact_change(changed, t, h, y, d1, d2, d3, d4, p, slip, cc0, sc0):
         b = 1.0
         coff = math.cos(TWO_PI * j / nb)
         soff = math.sin(TWO_PI * j / nb)
-        fa = _alpha_dense(j, a, t, h, y, d1, d2, d3, d4, p, slip, cc0, sc0, coff, soff)
-        fb = _alpha_dense(j, b, t, h, y, d1, d2, d3, d4, p, slip, cc0, sc0, coff, soff)
+        fa = _alpha_dense(j, a, t, h, y, d, o, p, slip, cc0, sc0, coff, soff)
+        fb = _alpha_dense(j, b, t, h, y, d, o, p, slip, cc0, sc0, coff, soff)
         if fa == 0.0:
             return 0.0
         if fa * fb > 0.0:
@@ -534,7 +537,7 @@ def first_contact_change(changed, t, h, y, d1, d2, d3, d4, p, slip, cc0, sc0):
         c = b
         for _ in range(60):
             c = (a * fb - b * fa) / (fb - fa)
-            fc = _alpha_dense(j, c, t, h, y, d1, d2, d3, d4, p, slip, cc0, sc0, coff, soff)
+            fc = _alpha_dense(j, c, t, h, y, d, o, p, slip, cc0, sc0, coff, soff)
             if fc * fb > 0.0:
                 b = c
                 fb = fc
@@ -925,8 +928,7 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
                                           + _D[3, 6] * w[W_K + 6 * n + m])
         if changed:
             # a ball gains or loses contact inside the step: retake the step up to the first such instant
-            th = first_contact_change(mask0 ^ mask1, t, h, y, w[W_D:W_D + n], w[W_D + n:W_D + 2 * n],
-                                      w[W_D + 2 * n:W_D + 3 * n], w[W_D + 3 * n:W_D + 4 * n], p, slip, cc0, sc0)
+            th = first_contact_change(mask0 ^ mask1, t, h, y, w, W_D, p, slip, cc0, sc0)
             if 1e-3 < th < 0.999:
                 h *= th
                 forced = True
