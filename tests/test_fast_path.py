@@ -337,3 +337,12 @@ def test_sine_series_of_the_defect_profile():
     x = np.linspace(0.0, math.pi, 20001)
     got = np.array([K.sin_0_pi(v) for v in x])
     assert np.max(np.abs(got - np.sin(x))) < 5e-14
+
+
+@pytest.mark.parametrize("n, rate, t0", [(100_001, 50_000.0, 0.0), (12_345, 48_000.0, 0.25), (1, 50_000.0, 3.0)])
+def test_fill_times_rounds_like_numpy(n, rate, t0):
+    # The compiled fill of the output times must give the same doubles as NumPy's arange / rate + t0 (bit for bit:
+    # every sample time is one correctly rounded division and one addition in both).
+    out = np.empty(n)
+    K.fill_times(out, rate, t0)
+    assert np.array_equal(out, np.arange(n) / rate + t0)

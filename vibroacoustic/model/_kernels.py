@@ -569,6 +569,16 @@ def _next_crossing(u, rate, edge):
 
 
 @njit(cache=True, _nrt=False)
+def fill_times(out, rate, t0):
+    """Output times (s) in place: out[i] = i / rate + t0, the same rounding as ``np.arange(n) / rate + t0``.
+
+    One pass over fresh memory instead of NumPy's three (and no temporary array).
+    """
+    for i in range(out.shape[0]):
+        out[i] = i / rate + t0
+
+
+@njit(cache=True, _nrt=False)
 def next_kink(t, p, slip):
     """First time after ``t`` (s) at which the right-hand side is not smooth in time; ``inf`` if never.
 

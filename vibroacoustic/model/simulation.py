@@ -196,11 +196,7 @@ def simulate(
     # the output times and, on the fast path, the three output arrays in one huge-page block (_huge_block)
     block = _huge_block(n * (1 + 18 if method == "fast" else 1))
     t_out = block[:n]
-    t_out[0] = 0.0
-    t_out[1:] = 1.0
-    np.cumsum(t_out, out=t_out)  # 0, 1, ..., n-1 exactly (integers below 2^53), without a temporary array
-    t_out /= scenario.output_rate
-    t_out += t0
+    K.fill_times(t_out, float(scenario.output_rate), float(t0))
     y = initial_state(scenario) if y0 is None else np.array(y0, dtype=float)
     if y.shape != (K.N_STATE,) or not np.all(np.isfinite(y)):
         raise InputError("y0 must be 12 finite numbers (6 displacements in m, 6 velocities in m/s)")
