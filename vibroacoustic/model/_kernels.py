@@ -35,13 +35,15 @@ N_STATE = 12
 STATUS_OK, STATUS_NONFINITE, STATUS_DIVERGED, STATUS_STEP_UNDERFLOW, STATUS_MAX_STEPS = 0, 1, 2, 3, 4
 
 TWO_PI = 2.0 * math.pi
-
-# Kernels that take arrays but allocate none are compiled with ``_nrt=False`` (numba's switch for its reference-
-# counting runtime): with it on, every call of one from another (e.g. the continuous-extension α in the root finder
-# of a contact change) increments and decrements the reference count of each array argument atomically; on the
-# Table 1 bench those atomic operations took 6 % of the whole run (measured in an interleaved A/B, same results to
-# the bit).
 LOG_1EM4 = math.log(1e-4)
+
+# ``_nrt=False`` (numba's switch for its reference-counting runtime) on the kernels that the stepper calls without
+# inlining and that allocate nothing (defect_beta, contact_force, contact_force_mask, rhs, rhs_trig, ball_alpha,
+# _alpha_dense, first_contact_change, _next_crossing, next_kink, _eval_rhs, fill_times): with it on, every such call
+# (e.g. the continuous-extension α in the root finder of a contact change) increments and decrements the reference
+# count of each array argument atomically; on the Table 1 bench those atomic operations took 6 % of the whole run
+# (interleaved A/B, results bit-identical).  These kernels therefore take arrays, tuples and floats, not Python
+# lists (a list needs the runtime).
 
 
 @njit(cache=True, _nrt=False)
@@ -735,8 +737,9 @@ def _stage(st, w, h, t, t_new, rot, cc1, sc1, cw1, sw1, p, slip, gen, pt, jwm):
 
     The trial state from the stage values before it, Eq. (1) at it (:func:`_accels_at`) and its stage value, all
     in ``w``.  The stepper calls it six times with a literal ``st`` (numba inlines it), so that each copy keeps
-    only its own branch: a straight-line step, 4-7 % faster than a loop over the stages (interleaved A/B, same
-    steps).
+    only its own branch: a straight-line step, 4-7 % faster than a loop over the stages (interleaved A/B).  The
+    arithmetic is the loop's; the compiled results differ from it at round-off level only (the fast-math flags let
+    LLVM order and fuse the sums differently), which on the bench scenario left every step count unchanged.
     """
     n = N_STATE
     if st == 1:

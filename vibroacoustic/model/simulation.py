@@ -193,7 +193,8 @@ def simulate(
     else:
         rtol = rtol_d
     n = int(round(scenario.duration * scenario.output_rate)) + 1
-    # the output times and, on the fast path, the three output arrays in one huge-page block (_huge_block)
+    # the output times and, on the fast path, the three output arrays in one block (aligned for huge pages when it
+    # is large enough: _huge_block)
     block = _huge_block(n * (1 + 18 if method == "fast" else 1))
     t_out = block[:n]
     K.fill_times(t_out, float(scenario.output_rate), float(t0))
@@ -228,14 +229,16 @@ _HUGE_PAGE = 2 << 20  # bytes: x86-64 transparent huge page
 
 
 def _huge_block(n_floats: int) -> np.ndarray:
-    """An uninitialised float64 array of ``n_floats`` that starts on a 2 MiB boundary (for the solver's outputs).
+    """An uninitialised float64 array of ``n_floats`` for the solver's outputs, aligned for huge pages if large.
 
-    NumPy asks the kernel for transparent huge pages on large allocations (``madvise(MADV_HUGEPAGE)``); a huge page
-    is used only for a whole aligned 2 MiB range, so an output block aligned this way is faulted in as a few huge
-    pages instead of thousands of 4 KiB ones (measured here: 645 page faults and ≈ 0.9 ms per 2 simulated seconds
-    at 50 kHz for three unaligned (n, 6) arrays and the output times; 9 in one aligned block).  The slack is address
-    space only: its pages are never touched.  The arrays of a :class:`Response` are views of one such block, which
-    lives as long as any of them does.
+    NumPy asks the kernel for transparent huge pages on allocations of 4 MiB or more (``madvise(MADV_HUGEPAGE)``);
+    a huge page is used only for a whole aligned 2 MiB range, so a block of that size is over-allocated by 4 MiB
+    and returned from its first 2 MiB boundary: it is then faulted in as a few huge pages instead of thousands of
+    4 KiB ones (measured here for 2 simulated seconds at 50 kHz: 1 635 page faults for the output times and three
+    separate (n, 6) arrays, 645 for one unaligned block, 9 for the aligned one; ≈ 0.9 ms of page faults per run
+    saved).  Of the slack only the last huge page is touched (up to 2 MiB resident beyond the block).  Smaller
+    blocks are a plain ``np.empty``.  The arrays of a :class:`Response` are views of one such block, which lives as
+    long as any of them does.
     """
     per_page = _HUGE_PAGE // 8
     if n_floats * 8 < 2 * _HUGE_PAGE:
@@ -249,6 +252,8 @@ def _run_fast(y, t_out, p, slip, rtol, atol, h_max, progress, out=None):
     """Drive :func:`~vibroacoustic.model._kernels.integrate_chunk` in chunks of 0.5 s (for the progress bar).
 
     Returns displacement (m), velocity (m/s) and acceleration (m/s²) arrays of shape (n, 6) and solver counts.
+    ``out`` (18 n floats, optional) is the memory they are written to, as three consecutive (n, 6) blocks; a new
+    :func:`_huge_block` by default.
     """
     n = t_out.shape[0]
     disp, vel, acc = (_huge_block(3 * n * 6) if out is None else out).reshape(3, n, 6)
