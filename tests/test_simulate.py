@@ -184,3 +184,21 @@ def test_bad_parameters_rejected():
         paper_parameters().with_(m_o=0.0)
     with pytest.raises(InputError):
         Fault("crack", 1e-3)
+
+
+def test_output_block_is_aligned_and_arrays_do_not_overlap():
+    # The outputs share one block (simulation._huge_block): it must start on a 2 MiB boundary when it is large
+    # enough for NumPy to ask for huge pages (>= 4 MiB), and the time, displacement, velocity and acceleration
+    # views must be disjoint, C-contiguous and writable (a wrong offset would alias two of them).
+    from vibroacoustic.model.simulation import _huge_block
+
+    for n_floats in (2 * 262_144, 19 * 100_001, 3_000_001):
+        b = _huge_block(n_floats)
+        assert b.size == n_floats and b.ctypes.data % (2 << 20) == 0
+    r = simulate(Scenario(duration=0.2, transient=0.0, output_rate=50_000.0), progress=False)
+    arrays = [r.time, r.displacement, r.velocity, r.acceleration]
+    for i, a in enumerate(arrays):
+        assert a.flags.c_contiguous and a.flags.writeable
+        for other in arrays[i + 1:]:
+            assert not np.shares_memory(a, other)
+    assert np.array_equal(r.time, np.arange(r.time.size) / 50_000.0)
