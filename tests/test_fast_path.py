@@ -29,8 +29,9 @@ def _reference_alpha(ref, t, dx, dy):
 
 @pytest.mark.parametrize("fault", FAULTS)
 def test_scalar_kernels_match_public_rhs(fault):
-    # race_force + lin_accels (the stepper's hot path) evaluate the same Eqs. (1)-(7) as rhs_trig: agreement to
-    # round-off (1e-9 of the largest term; they differ in the order of operations and in mod vs floor)
+    # race_force + lin_accels (the stepper's hot path) evaluate the same Eqs. (1)-(7) as the independent NumPy
+    # reference: agreement to round-off (1e-9 of the largest term; they differ in the order of operations, in
+    # recurrences vs direct cos/sin and in mod vs floor)
     sc = Scenario(fault=fault)
     p = pack_parameters(sc)
     assert K.specialised_contact(p)
@@ -38,13 +39,12 @@ def test_scalar_kernels_match_public_rhs(fault):
     pt = K.param_tuple(p)
     dirs = K.ball_direction_table(int(p[K.P_NB]))
     t, y = _random_states(np.random.default_rng(3))
-    out = np.empty(12)
     hits = 0
     ref = ReferenceModel(p, slip)
     for tk, yk in zip(t, y):
         cc, sc_, cw, sw = math.cos(p[K.P_WC] * tk), math.sin(p[K.P_WC] * tk), math.cos(p[K.P_WS] * tk), \
             math.sin(p[K.P_WS] * tk)
-        K.rhs_trig(tk, yk, p, slip, out, cc, sc_, cw, sw)
+        out = ref(tk, yk)
         fx, fy, mask = K.race_force(tk, yk[4] - yk[2], yk[5] - yk[3], cc, sc_, pt, dirs, 0)
         acc = K.lin_accels(*yk, fx, fy, cw, sw, pt)
         assert_allclose(acc, out[6:], rtol=1e-9, atol=1e-9 * np.abs(out).max())

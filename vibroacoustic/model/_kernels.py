@@ -197,35 +197,22 @@ def rot_small(c, s, delta):
 
 @njit(cache=True, _nrt=False)
 def rhs_trig(t, y, p, slip, out, cc, sc, cw, sw):
-    """:func:`rhs` with cos/sin of the cage angle (cc, sc) and of the shaft angle (cw, sw) given."""
-    xp, yp, xo, yo, xi, yi = y[0], y[1], y[2], y[3], y[4], y[5]
-    vxp, vyp, vxo, vyo, vxi, vyi = y[6], y[7], y[8], y[9], y[10], y[11]
-    fx, fy = contact_force(t, xi - xo, yi - yo, p, slip, cc, sc)
-    if p[P_UNBMODE] == 0.0:
-        fux = 0.0
-        fuy = -p[P_FUNB] * sw
-    else:
-        fux = -p[P_FUNB] * cw
-        fuy = -p[P_FUNB] * sw
-    g = p[P_G]
-    cb = p[P_CB]
-    # pedestal: ground spring/damper k_p, c_p; outer-ring spring/damper k_o, c_o
-    sx = p[P_KOX] * (xo - xp) + p[P_COX] * (vxo - vxp)
-    sy = p[P_KOY] * (yo - yp) + p[P_COY] * (vyo - vyp)
-    bx = cb * (vxi - vxo)
-    by = cb * (vyi - vyo)
-    out[0] = vxp
-    out[1] = vyp
-    out[2] = vxo
-    out[3] = vyo
-    out[4] = vxi
-    out[5] = vyi
-    out[6] = (sx - p[P_CPX] * vxp - p[P_KPX] * xp) / p[P_MP]
-    out[7] = (sy - p[P_CPY] * vyp - p[P_KPY] * yp) / p[P_MP] - g
-    out[8] = (-sx + fx + bx) / p[P_MO]
-    out[9] = (-sy + fy + by) / p[P_MO] - g
-    out[10] = (-fx - bx + fux) / p[P_MI]
-    out[11] = (-fy - by + fuy) / p[P_MI] - g
+    """:func:`rhs` with cos/sin of the cage angle (cc, sc) and of the shaft angle (cw, sw) given.
+
+    The contact force by the general loop :func:`contact_force`, the rest of Eq. (1) by :func:`lin_accels` (the
+    expressions the stepper uses).
+    """
+    fx, fy = contact_force(t, y[4] - y[2], y[5] - y[3], p, slip, cc, sc)
+    a0, a1, a2, a3, a4, a5 = lin_accels(y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7], y[8], y[9], y[10], y[11],
+                                        fx, fy, cw, sw, param_tuple(p))
+    for m in range(6):
+        out[m] = y[6 + m]
+    out[6] = a0
+    out[7] = a1
+    out[8] = a2
+    out[9] = a3
+    out[10] = a4
+    out[11] = a5
 
 
 # ---- fast-path kernels: scalar contact loop, fused stepping and output ----------------------------------------
@@ -403,7 +390,8 @@ def lin_accels(xp, yp, xo, yo, xi, yi, vxp, vyp, vxo, vyo, vxi, vyi, fx, fy, cw,
     """Accelerations of Eq. (1) (m/s²) given the contact force (F_x, F_y) (N) and cos/sin of the shaft angle.
 
     Unbalance per Eq. (7) (y only, ``P_UNBMODE`` 0) or rotating (1); gravity in −y.  Returns (ẍ_p, ÿ_p, ẍ_o,
-    ÿ_o, ẍ_i, ÿ_i), the same expressions as :func:`rhs_trig` with reciprocal masses.
+    ÿ_o, ẍ_i, ÿ_i) with the reciprocal masses of :func:`param_tuple`; pedestal: ground spring/damper k_p, c_p and
+    outer-ring spring/damper k_o, c_o; ball-bearing damping c_b between the rings.
     """
     if pt[P_UNBMODE] == 0.0:
         fux = 0.0
