@@ -203,16 +203,7 @@ def rhs_trig(t, y, p, slip, out, cc, sc, cw, sw):
     expressions the stepper uses).
     """
     fx, fy = contact_force(t, y[4] - y[2], y[5] - y[3], p, slip, cc, sc)
-    a0, a1, a2, a3, a4, a5 = lin_accels(y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7], y[8], y[9], y[10], y[11],
-                                        fx, fy, cw, sw, param_tuple(p))
-    for m in range(6):
-        out[m] = y[6 + m]
-    out[6] = a0
-    out[7] = a1
-    out[8] = a2
-    out[9] = a3
-    out[10] = a4
-    out[11] = a5
+    _derivative_into(y, fx, fy, cw, sw, param_tuple(p), out)
 
 
 # ---- fast-path kernels: scalar contact loop, fused stepping and output ----------------------------------------
@@ -411,6 +402,24 @@ def lin_accels(xp, yp, xo, yo, xi, yi, vxp, vyp, vxo, vyo, vxi, vyi, fx, fy, cw,
             (-sy + fy + by) * pt[T_IMO] - g,
             (-fx - bx + fux) * pt[T_IMI],
             (-fy - by + fuy) * pt[T_IMI] - g)
+
+
+@njit(cache=True, inline="always", fastmath=_FM)
+def _derivative_into(y, fx, fy, cw, sw, pt, out):
+    """dy/dt of the state ``y`` into ``out`` (m/s, m/s²), given the contact force and the shaft angle.
+
+    Its velocities, then :func:`lin_accels` with the contact force (F_x, F_y) (N) and cos/sin of the shaft angle.
+    """
+    a0, a1, a2, a3, a4, a5 = lin_accels(y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7], y[8], y[9], y[10], y[11],
+                                        fx, fy, cw, sw, pt)
+    for m in range(6):
+        out[m] = y[6 + m]
+    out[6] = a0
+    out[7] = a1
+    out[8] = a2
+    out[9] = a3
+    out[10] = a4
+    out[11] = a5
 
 
 @njit(cache=True, _nrt=False)
@@ -681,16 +690,7 @@ def _eval_rhs(gen, t, y, p, slip, pt, w, out):
         fx, fy, mask = race_force(t, y[4] - y[2], y[5] - y[3], cc, sc, pt, w, W_TAB)
     else:
         fx, fy, mask = contact_force_mask(t, y[4] - y[2], y[5] - y[3], p, slip, cc, sc)
-    a0, a1, a2, a3, a4, a5 = lin_accels(y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7], y[8], y[9], y[10], y[11],
-                                        fx, fy, cw, sw, pt)
-    for m in range(6):
-        out[m] = y[6 + m]
-    out[6] = a0
-    out[7] = a1
-    out[8] = a2
-    out[9] = a3
-    out[10] = a4
-    out[11] = a5
+    _derivative_into(y, fx, fy, cw, sw, pt, out)
     return mask
 
 
