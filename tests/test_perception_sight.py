@@ -52,11 +52,12 @@ def test_bad_input():
         s.peak_to_peak([])
 
 
-@pytest.mark.parametrize("duration_s, rel", [(2.0, 0.02), (0.5, 0.07)])  # the accuracy the docstring states
-def test_displacement_from_acceleration_of_a_sine(duration_s, rel):
+@pytest.mark.parametrize("phase", [0.0, 0.7, 1.5, 2.6, 4.0, 5.5])
+@pytest.mark.parametrize("duration_s, rel", [(2.0, 0.025), (0.5, 0.08)])  # the accuracy the docstring states
+def test_displacement_from_acceleration_of_a_sine(duration_s, rel, phase):
     fs, f, amp = 10_000.0, 50.0, 20e-6
     t = np.arange(int(fs * duration_s)) / fs
-    acc = -amp * (2 * np.pi * f) ** 2 * np.sin(2 * np.pi * f * t + 0.7)  # exact second derivative
+    acc = -amp * (2 * np.pi * f) ** 2 * np.sin(2 * np.pi * f * t + phase)  # exact second derivative
     x = s.displacement_from_acceleration(acc, fs)
     edge = x.size // 20
     assert s.peak_to_peak(x[edge:-edge]) == pytest.approx(2 * amp, rel=rel)

@@ -120,8 +120,9 @@ def displacement_from_acceleration(acceleration, fs: float,
        a second, inflates the displacement several-fold).
 
     A sinusoid of acceleration amplitude a at f inside the band gives a displacement amplitude a/(2πf)²: the
-    peak-to-peak of the middle 90 % is within 2 % of 2a/(2πf)² for 2 s at 50 Hz and within 7 % for 0.5 s
-    (the fitted parabola also takes a little of the sinusoid; longer records are better).
+    peak-to-peak of the middle 90 % is within 2.5 % of 2a/(2πf)² for 2 s at 50 Hz and within 8 % for 0.5 s,
+    whatever the sinusoid's phase (measured worst cases over 73 phases: 2.3 % and 7.5 %; the fitted line and
+    parabola also take a little of the sinusoid, how much depends on its phase; longer records are better).
 
     Parameters
     ----------
