@@ -42,6 +42,9 @@ _LN10_20 = math.log(10.0) / 20.0
 _BODIES = ("i", "o", "p")
 _SOURCES = ("inner", "outer", "pedestal")
 ACOUSTIC_PARAMETERS = ("microphone_distance", "pedestal_radius", "k_frequency")
+MECHANICAL_FIT_FIELDS = ("spring_assignment", "window", "clearance_factor", "d_kind", "outer_position",
+                         "inner_position", "transient")
+"""The fields of :class:`~vibroacoustic.reproduce.scenarios.Choices` that ``--fit`` sets from Tables 2-4."""
 FIGURE3_KR = 2.0 / math.sqrt(math.pi)
 """k r at which Eq. (10)'s pressure per unit velocity is lowest: beyond it the printed model's SPL grows with r."""
 ACOUSTIC_BOUNDS = ((0.3, 23.493e-3, 5.0), (5.0, 0.25, 5000.0))

@@ -231,10 +231,16 @@ def chaos_table(choices: Choices, progress: Progress | None = None, sizes=CHAOS_
     return pd.concat(rows, ignore_index=True), responses
 
 
+def _benettin_span(chaos_df) -> str:
+    """' over T s' with the longest Benettin integration time of the chaos table, or '' if none ran."""
+    t = chaos_df["benettin_time_s"].to_numpy(float)
+    return f" over {np.nanmax(t):.3g} s" if np.isfinite(t).any() else ""
+
+
 def _lyapunov_sentence(chaos_df) -> str:
     """One sentence on the largest Lyapunov exponents of the chaos table (per revolution and 1/s)."""
     lam = chaos_df["lyapunov_per_rev"].to_numpy(float)
-    method = ", ".join(sorted(set(chaos_df.get("lyapunov_method", ["?"]).astype(str))))
+    method = ", ".join(sorted(set(chaos_df["lyapunov_method"].astype(str))))
     if not np.isfinite(lam).any():
         return " No Lyapunov exponent could be estimated."
     lo, hi = float(np.nanmin(lam)), float(np.nanmax(lam))
@@ -306,12 +312,13 @@ def physical_preset_table(choices: Choices):
 
 def _p2p_displacements(responses: dict) -> dict:
     """Steady-state peak-to-peak pedestal y displacement (m) of the healthy and 6.5 mm fault runs at e = 0.6 mm."""
+    from ..perception.sight import peak_to_peak
+
     out = {}
     for name, key in (("healthy", ScenarioKey("none", 0.0, 0.6)), ("outer 6.5 mm", ScenarioKey("outer", 6.5, 0.6)),
                       ("inner 6.5 mm", ScenarioKey("inner", 6.5, 0.6))):
         if key in responses:
-            y = responses[key].disp("y_p")[responses[key].steady_mask]
-            out[name] = float(y.max() - y.min())
+            out[name] = peak_to_peak(responses[key].disp("y_p")[responses[key].steady_mask])
     return out
 
 
@@ -321,12 +328,10 @@ def _choices_table(choices: Choices, fitted: set[str]):
     units = {"outer_position": "deg", "inner_position": "deg", "microphone_angle": "deg", "duration": "s",
              "transient": "s", "output_rate": "Hz", "microphone_distance": "m", "pedestal_radius": "mm",
              "k_frequency": "Hz", "clearance_factor": "x c_r"}
-    from .calibrate import ACOUSTIC_BOUNDS
+    from .calibrate import ACOUSTIC_BOUNDS, ACOUSTIC_PARAMETERS, MECHANICAL_FIT_FIELDS
 
-    fit_fields = {"spring_assignment", "window", "clearance_factor", "d_kind", "outer_position", "inner_position",
-                  "transient", "microphone_distance", "pedestal_radius", "k_frequency"}
-    bounds = {name: (lo, hi) for name, lo, hi in zip(("microphone_distance", "pedestal_radius", "k_frequency"),
-                                                     *ACOUSTIC_BOUNDS)}
+    fit_fields = {*MECHANICAL_FIT_FIELDS, *ACOUSTIC_PARAMETERS}
+    bounds = dict(zip(ACOUSTIC_PARAMETERS, zip(*ACOUSTIC_BOUNDS)))
     rows = []
     for name, raw in choices.as_dict().items():
         v = raw
@@ -479,7 +484,7 @@ def write_report(out_dir, choices: Choices | None = None, *, fit_result=None, pr
 def _markdown(cmp, choices, res, concl, chaos_df, sens_df, p2p_df, modes_df, phys_df, fit_result, sweep,
               sim_wall, wall, viewing_distance, alt=None, p2p_disp=None) -> str:
     from ..perception.sight import resolvable_size
-    from .calibrate import ACOUSTIC_BOUNDS
+    from .calibrate import ACOUSTIC_BOUNDS, MECHANICAL_FIT_FIELDS
 
     resolvable = resolvable_size(viewing_distance)
 
@@ -494,8 +499,7 @@ def _markdown(cmp, choices, res, concl, chaos_df, sens_df, p2p_df, modes_df, phy
     add("")
     fitted = set()
     if fit_result is not None:
-        fitted = {"spring_assignment", "window", "clearance_factor", "d_kind", "outer_position", "inner_position",
-                  "transient", *fit_result.budget.acoustic_free}
+        fitted = {*MECHANICAL_FIT_FIELDS, *fit_result.budget.acoustic_free}
     add("## The open choices used")
     add("")
     add("The paper leaves these unstated (see `shared/paper/README.md`). The defaults are the values the calibration "
@@ -598,7 +602,7 @@ def _markdown(cmp, choices, res, concl, chaos_df, sens_df, p2p_df, modes_df, phy
         add("The paper infers chaos from the look of the phase portraits. Quantitatively (pedestal y, 250 shaft "
             "revolutions after a 1 s transient, `vibroacoustic.analysis.chaos`): Poincare section at the shaft "
             "period, the 0-1 test K (0 regular, 1 chaotic; Gottwald & Melbourne 2009) and the largest Lyapunov "
-            "exponent of the model itself (Benettin's two-trajectory renormalisation over 150 shaft periods "
+            f"exponent of the model itself (Benettin's two-trajectory renormalisation{_benettin_span(chaos_df)} "
             "through `vibroacoustic.model.flow`; `rosenstein_*` columns of `chaos.csv` hold the estimate from "
             "the pedestal signal alone, Rosenstein et al. 1993):")
         add("")
