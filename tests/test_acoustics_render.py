@@ -138,6 +138,9 @@ def test_noise_is_deterministic_and_needs_a_generator():
         background_noise(1000, FS, 40.0, "pink", None)
     with pytest.raises(InputError, match="spectrum"):
         background_noise(1000, FS, 40.0, "purple", np.random.default_rng(3))
+    for level in (float("nan"), 151.0):  # finite and at most MAX_NOISE_DBA, for every caller
+        with pytest.raises(InputError, match="at most 150 dB"):
+            background_noise(1000, FS, level, "pink", np.random.default_rng(3))
 
 
 def test_render_adds_the_same_noise_and_levels_add_as_power():

@@ -235,3 +235,10 @@ def test_no_tone_found_is_said_not_printed_as_minus_infinity():
     assert "no tone found" in v.line() and "inf" not in v.line()
     d = v.as_dict()
     assert d["value"] is None and d["margin_db"] is None and d["note"].startswith("no tone found")
+
+
+def test_a_zero_value_line_keeps_its_note():
+    # a verdict whose value is exactly 0 (e.g. no modulation found) prints 0 against the threshold and says why
+    v = h.HearingVerdict(quantity="AM depth", value=0.0, threshold=0.05, unit="1", margin_db=-math.inf,
+                         noticeable=False, model="m", source="s", note="no modulation found")
+    assert v.line() == "AM depth: 0 1 (no modulation found) vs threshold 0.05 1 -> not noticeable"

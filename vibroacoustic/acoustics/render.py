@@ -130,6 +130,13 @@ def resample_pressure(p, fs_in: float, fs_out: float, check_content: bool = True
     return resample_poly(x, up, down, window=_antialias_fir(up, down, fs_in))
 
 
+def _check_noise_level(level_dba) -> None:
+    """Reject a background-noise level (dB(A)) that is not a finite number at most :data:`MAX_NOISE_DBA`."""
+    if not (isinstance(level_dba, (int, float)) and math.isfinite(level_dba) and level_dba <= MAX_NOISE_DBA):
+        raise InputError(f"background noise level must be finite and at most {MAX_NOISE_DBA:g} dB(A) "
+                         f"(already beyond the threshold of pain), got {level_dba!r}")
+
+
 def background_noise(n: int, fs: float, level_dba: float, spectrum: str = "pink", rng=None) -> np.ndarray:
     """Gaussian background noise of a given A-weighted level and spectrum (Pa).
 
@@ -159,8 +166,7 @@ def background_noise(n: int, fs: float, level_dba: float, spectrum: str = "pink"
         raise InputError("background noise needs a numpy.random.Generator (rng=np.random.default_rng(seed))")
     if spectrum not in NOISE_SPECTRA:
         raise InputError(f"noise spectrum must be one of {', '.join(NOISE_SPECTRA)}, got {spectrum!r}")
-    if not (isinstance(level_dba, (int, float)) and math.isfinite(level_dba)):
-        raise InputError(f"noise level must be finite (dB(A)), got {level_dba!r}")
+    _check_noise_level(level_dba)
     if n < 16:
         raise InputError(f"noise needs at least 16 samples, got {n}")
     X = np.fft.rfft(rng.standard_normal(n))
@@ -329,9 +335,8 @@ def render_scenario_files(scenario, out, *, microphone=None, mode: str = "physic
         raise InputError(f"cannot write {out}: folder {folder} does not exist")
     if ab and scenario.fault.kind == "none":
         raise InputError("an A/B pair needs a fault (--fault outer|inner|ball) to compare with the healthy case")
-    if noise_dba is not None and not (math.isfinite(noise_dba) and noise_dba <= MAX_NOISE_DBA):
-        raise InputError(f"background noise level must be finite and at most {MAX_NOISE_DBA:g} dB(A) "
-                         f"(already beyond the threshold of pain), got {noise_dba!r}")
+    if noise_dba is not None:
+        _check_noise_level(noise_dba)  # before the simulation, not after it
     if noise_dba is not None and rng is None:
         raise InputError("background noise needs a random generator (seed)")
 

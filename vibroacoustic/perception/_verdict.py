@@ -61,7 +61,8 @@ class Verdict:
         """One human-readable line: quantity, value vs threshold, margin and verdict."""
         word = "NOTICEABLE" if self.noticeable else "not noticeable"
         if self.value == 0 and math.isfinite(self.threshold):
-            return f"{self.quantity}: 0 {self.unit} (none) vs threshold {self.threshold:.4g} {self.unit} -> {word}"
+            return (f"{self.quantity}: 0 {self.unit} ({self.note or 'none'}) vs threshold {self.threshold:.4g} "
+                    f"{self.unit} -> {word}")
         if not (math.isfinite(self.value) and math.isfinite(self.margin_db)):
             # never print "-inf dB ... margin -inf": say what was (not) found instead
             return f"{self.quantity}: {self.note or 'no finite value'} -> {word}"
