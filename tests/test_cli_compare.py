@@ -239,7 +239,8 @@ def test_mixed_kinds_say_not_assessable(two_files, ab_wavs, capsys):
     assert res["hearing"]["verdict"] == "not assessable from these inputs"
     assert res["sight"]["rests_on"] == res["touch"]["rests_on"] == "acceleration"
     # the synthetic response's acceleration is the exact second derivative of its displacement: the double
-    # integration recovers its p2p (0.5 s record: 7 %, the accuracy displacement_from_acceleration states) ...
+    # integration recovers its p2p (0.5 s record: held at 7 %, inside the 8 % displacement_from_acceleration
+    # states for any phase) ...
     assert res["a"]["p2p_from_acceleration_m"] == pytest.approx(res["a"]["pedestal_p2p_m"], rel=0.07)
     # ... and the acceleration-spectrum touch verdict finds the displacement-spectrum line (flat-top: 0.1 %)
     felt = verdicts(res, "touch")[0]
@@ -275,4 +276,4 @@ def test_compare_rejects_an_unknown_file(tmp_path, capsys):
     bad.write_text("a,b\n1,2\n")
     assert main(["compare", str(bad), str(bad)]) == 2
     err = capsys.readouterr().err
-    assert "not a calibrated WAV, a CWRU .mat record or a vibroacoustic simulate output" in err
+    assert err.count("\n") == 1 and "is neither a CWRU .mat record nor a vibroacoustic simulate output" in err

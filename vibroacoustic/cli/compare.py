@@ -249,12 +249,12 @@ def describe_recording(path: str, args) -> dict:
     label = rec.label if rec.label in DEFECT_KEYS else ("none" if rec.label == "healthy" else rec.label)
     f_defect = (float(getattr(rec.bearing.frequencies(rec.shaft_hz), DEFECT_KEYS[label]))
                 if label in DEFECT_KEYS else None)
-    return {
+    return with_acceleration_view({
         "kind": "recording", "label": str(path), "fault": label, "defect_hz": f_defect,
         "shaft_hz": float(rec.shaft_hz), "channel": rec.channel, "sample_rate_hz": float(rec.sample_rate),
         "loader": (rec.meta or {}).get("loader", ""),
         "_acc": np.asarray(rec.signal, dtype=float) * to_si, "_fs": float(rec.sample_rate),
-    }
+    }, args)
 
 
 def _load(kind: str, spec: str, which: str, args) -> dict:
@@ -271,18 +271,21 @@ def _load(kind: str, spec: str, which: str, args) -> dict:
         raise InputError(f"no such file: {spec}")
     if path.suffix.lower() == ".wav":
         return describe_wav(spec, args)
-    from ..io.cwru import is_cwru_file
     from ..io.simulated import is_simulated_file, read_response
 
     if is_simulated_file(path):
         return describe(read_response(path), spec, args)
-    if is_cwru_file(path):
-        return describe_recording(spec, args)
-    raise InputError(f"{path.name} is not a calibrated WAV, a CWRU .mat record or a vibroacoustic simulate output")
+    # any other registered loader (CWRU .mat, ...); load_recording says which it tried if none recognises the file
+    return describe_recording(spec, args)
 
 
-def _acceleration_view(c: dict, args) -> dict:
-    """Touch and sight quantities of a condition from its acceleration alone (the common ground with a recording)."""
+def with_acceleration_view(c: dict, args) -> dict:
+    """A copy of condition ``c`` with its touch and sight quantities from its acceleration alone.
+
+    The common ground of a recording with anything else: ``p2p_from_acceleration_m`` (m, double-integrated,
+    middle 90 %) and ``_felt_from_acceleration``; a recording also gets them as its own single-condition verdicts
+    (``seen``, ``felt``, ``fingertip_amplitude_m``), a response keeps its displacement-based ones.
+    """
     from ..perception import sight, touch
 
     acc, fs = c["_acc"], c["_fs"]
@@ -290,7 +293,12 @@ def _acceleration_view(c: dict, args) -> dict:
     edge = disp.size // 20
     p2p = sight.peak_to_peak(disp[edge:disp.size - edge])
     felt = touch.fingertip_perception_from_acceleration(acc, fs, contact_area_m2=args.contact_area_cm2 * 1e-4)
-    return {"p2p_m": p2p, "felt": felt}
+    out = {**c, "p2p_from_acceleration_m": p2p, "_felt_from_acceleration": felt}
+    if c["kind"] == "recording":
+        out.update(fingertip_amplitude_m=felt.value, felt=felt,
+                   seen=sight.visible_displacement(p2p, args.view_distance_m, frequency_hz=c["shaft_hz"],
+                                                   acuity=args.acuity, quantity="peak-to-peak displacement"))
+    return out
 
 
 def _defect_verdicts(faulty: dict, other: dict):
@@ -385,8 +393,8 @@ def _sight_touch(a: dict, b: dict, args) -> tuple[dict, dict]:
         amp_a, amp_b = p2p_a, p2p_b
     else:
         name = "acceleration"
-        va, vb = _acceleration_view(a, args), _acceleration_view(b, args)
-        p2p_a, p2p_b, felt_a, felt_b = va["p2p_m"], vb["p2p_m"], va["felt"], vb["felt"]
+        p2p_a, p2p_b = a["p2p_from_acceleration_m"], b["p2p_from_acceleration_m"]
+        felt_a, felt_b = a["_felt_from_acceleration"], b["_felt_from_acceleration"]
         lo, hi = sight.INTEGRATION_BAND_HZ
         how_s = (f"displacement from double integration of the acceleration, band-passed to {lo:g} Hz-{hi:g} Hz "
                  f"(4th-order Butterworth, zero phase); motion below {lo:g} Hz not included")
@@ -394,12 +402,6 @@ def _sight_touch(a: dict, b: dict, args) -> tuple[dict, dict]:
                  "the fingertip threshold curve")
         # sensation level of the most-felt line: a change of it is an amplitude change at the felt frequency
         amp_a, amp_b = felt_a.value / felt_a.threshold, felt_b.value / felt_b.threshold
-        for c, p2p, felt in ((a, p2p_a, felt_a), (b, p2p_b, felt_b)):
-            c["p2p_from_acceleration_m"] = p2p
-            if c["kind"] == "recording":  # a response keeps its own (displacement-based) single-condition verdicts
-                c["fingertip_amplitude_m"], c["felt"] = felt.value, felt
-                c["seen"] = sight.visible_displacement(p2p, args.view_distance_m, frequency_hz=c["shaft_hz"],
-                                                       acuity=args.acuity, quantity="peak-to-peak displacement")
     see = [sight.displacement_change_verdict(p2p_a, p2p_b, args.view_distance_m, frequency_hz=b["shaft_hz"],
                                              acuity=args.acuity)]
     # touch: a change is felt if both are felt and differ by the difference limen, or if only one is felt at all
@@ -415,7 +417,11 @@ def _sight_touch(a: dict, b: dict, args) -> tuple[dict, dict]:
 
 
 def compare(a: dict, b: dict, args) -> dict:
-    """Deltas and per-sense verdicts between two described conditions (each sense: per-model verdict lists)."""
+    """Deltas and per-sense verdicts between two described conditions (each sense: per-model verdict lists).
+
+    A recording against a simulated response is judged on both accelerations: pass both through
+    :func:`with_acceleration_view` first (``main`` does).
+    """
     hear = _hearing(a, b, args)
     see, feel = _sight_touch(a, b, args)
 
@@ -507,6 +513,9 @@ def run(args) -> int:
             raise InputError(f"--{name.replace('_', '-')} must be positive")
     sources = resolve_inputs(args.files, args.a, args.b)
     a, b = (_load(kind, spec, which, args) for which, (kind, spec) in zip(("a", "b"), sources))
+    if "recording" in (a["kind"], b["kind"]) and "wav" not in (a["kind"], b["kind"]):
+        # a response compared with a recording: both judged from their accelerations (recordings already are)
+        a, b = (with_acceleration_view(c, args) if c["kind"] == "response" else c for c in (a, b))
     res = compare(a, b, args)
     senses = ("hearing", "sight", "touch")
     if args.json:
