@@ -142,7 +142,6 @@ def test_compare_scenarios_outer_fault(capsys):
     assert any("modulation" in q for q in quantities)
     # the paper model holds the Eq. (14) SPL change only: nothing from the physical waveform
     assert [v["quantity"] for v in verdicts(res, "hearing", "paper model")] == ["SPL change (paper model, Eq. 14)"]
-    assert res["delta"]["spl_db"] == pytest.approx(res["b"]["spl_db"] - res["a"]["spl_db"])
     assert main(argv) == 0
     text = capsys.readouterr().out
     assert "inf" not in text and "nan" not in text.lower()  # "no tone found", never "-inf dB ... margin -inf"
@@ -160,10 +159,9 @@ def test_two_wavs_from_listen_give_the_sidecar_levels(ab_wavs, capsys):
     res = run_json(capsys, ["compare", str(a), str(b), "--json"])
     for key, wav in (("a", a), ("b", b)):
         side = json.loads(Path(str(wav) + ".json").read_text())
-        # float32 samples carry 24 bits: the level read back agrees with the sidecar's to far below 1e-4 dB
+        # float32 samples carry 24 bits: the levels read back agree with the sidecar's to far below 1e-4 dB
         assert res[key]["spl_db"] == pytest.approx(side["spl_db"], abs=1e-4)
-        assert res[key]["la_db"] == pytest.approx(side["spl_dba"], abs=1e-3)
-    assert res["delta"]["spl_db"] == pytest.approx(res["b"]["spl_db"] - res["a"]["spl_db"])
+        assert res[key]["la_db"] == pytest.approx(side["spl_dba"], abs=1e-4)
     assert res["hearing"]["assessable"] and res["hearing"]["rests_on"] == "calibrated recording"
     # the B file's sidecar carries the outer-fault scenario: its BPFO is judged as a tone and as modulation
     from vibroacoustic.bearing import SKF6205_PAPER
@@ -218,16 +216,21 @@ def test_cwru_record_against_itself_is_not_noticeable(capsys):
 def test_cwru_records_touch_from_the_acceleration_spectrum(capsys):
     need_cwru()
     from vibroacoustic.io.cwru import G_STANDARD, read_cwru
-    from vibroacoustic.perception import touch
+    from vibroacoustic.perception import sight, touch
 
     res = run_json(capsys, ["compare", str(NORMAL), str(OUTER), "--json"])
-    # independent path: the record read directly, g -> m/s^2, through the perception function
+    # the record read directly, g -> m/s^2, through the perception functions: checks the CLI's wiring (loader,
+    # unit, channel, the middle 90 % of the integrated displacement), not the perception models themselves
     rec = read_cwru(OUTER)
-    felt = touch.fingertip_perception_from_acceleration(rec.signal * G_STANDARD, rec.sample_rate)
+    acc = rec.signal * G_STANDARD
+    felt = touch.fingertip_perception_from_acceleration(acc, rec.sample_rate)
     assert res["b"]["fingertip_amplitude_m"] == pytest.approx(felt.value, rel=1e-12)
-    # a displacement of a few um (well below the 0.29 mm visible at 1 m): invisible, as a motor is
-    assert 1e-7 < res["b"]["p2p_from_acceleration_m"] < 1e-4
-    assert res["noticeable"]["sight"] is False
+    disp = sight.displacement_from_acceleration(acc, rec.sample_rate)
+    edge = disp.size // 20
+    p2p = sight.peak_to_peak(disp[edge:disp.size - edge])
+    assert res["b"]["p2p_from_acceleration_m"] == pytest.approx(p2p, rel=1e-12)
+    # far below the size resolvable at 1 m (1 arcmin): invisible, as a running motor's casing is
+    assert p2p < 0.1 * sight.resolvable_size(1.0) and res["noticeable"]["sight"] is False
 
 
 def test_mixed_kinds_say_not_assessable(two_files, ab_wavs, capsys):

@@ -34,7 +34,15 @@ def test_sweep_files(tmp_path, capsys):
     df = pd.read_csv(f"{prefix}.csv")
     assert sorted(df["source"].unique()) == ["inner", "outer", "pedestal", "total"]
     assert df.groupby("source").size().eq(20).all()
-    assert (tmp_path / "fig3.png").stat().st_size > 1000
+    # every distance's total is the Eq. (14) power sum of its three sources, and the sweep passes through 1 m,
+    # where it must give the level simulate + paper_spl_db give there (the grid's 1 m is 1 - 1e-16: 1e-9 dB)
+    lv = df.pivot(index="distance_m", columns="source", values="spl_db")
+    total = 10 * np.log10(sum(10 ** (lv[s] / 10) for s in ("inner", "outer", "pedestal")))
+    assert_allclose(lv["total"], total, atol=1e-9)
+    r = simulate(Scenario(fault=Fault("outer", 3e-3), duration=0.6, transient=0.3), progress=False)
+    at_1m = lv["total"].iloc[np.argmin(np.abs(lv.index.to_numpy() - 1.0))]
+    assert_allclose(at_1m, paper_spl_db(r), atol=1e-9)
+    assert (tmp_path / "fig3.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"  # a PNG file, as named
 
 
 @pytest.mark.parametrize("bad", [["--mic", "0.01"], ["--mic", "-1"], ["--mic", "x"], ["--sweep", "/nonexistent/x"]])
