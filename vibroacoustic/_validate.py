@@ -8,7 +8,7 @@ import numpy as np
 
 from .errors import InputError
 
-__all__ = ["positive", "signal_1d"]
+__all__ = ["positive", "series_1d", "signal_1d"]
 
 
 def positive(name: str, value) -> float:
@@ -22,14 +22,19 @@ def positive(name: str, value) -> float:
     return v
 
 
-def signal_1d(x, fs, name: str = "signal", min_samples: int = 16) -> tuple[np.ndarray, float]:
-    """Check a sampled signal: 1-D, at least ``min_samples`` finite values, and a positive sample rate (Hz).
-
-    Returns the signal as a float array and the sample rate as a float.
-    """
+def series_1d(x, name: str = "signal", min_samples: int = 16) -> np.ndarray:
+    """Check a series: 1-D with at least ``min_samples`` values, all finite; returns it as a float array."""
     a = np.asarray(x, dtype=float)
     if a.ndim != 1 or a.size < min_samples:
         raise InputError(f"a {name} must be a 1-D array of at least {min_samples} samples, got shape {a.shape}")
     if not np.all(np.isfinite(a)):
         raise InputError(f"the {name} contains NaN or infinite values")
-    return a, positive("sample rate (Hz)", fs)
+    return a
+
+
+def signal_1d(x, fs, name: str = "signal", min_samples: int = 16) -> tuple[np.ndarray, float]:
+    """Check a sampled signal: :func:`series_1d` and a positive sample rate (Hz).
+
+    Returns the signal as a float array and the sample rate as a float.
+    """
+    return series_1d(x, name, min_samples), positive("sample rate (Hz)", fs)

@@ -97,8 +97,9 @@ def band_analytic(spectrum: np.ndarray, n: int, fs: float, band: tuple[float, fl
                   oversample: int = 2) -> tuple[np.ndarray, float]:
     """Analytic signal of one band from the one-sided DFT ``spectrum = rfft(x)`` of an ``n``-sample record.
 
-    Returns the complex band signal at the rate ``oversample × bins × fs/n`` (the band is shifted to start at 0 Hz,
-    which leaves its modulus, the envelope, unchanged) and that rate (Hz).  Amplitude: the modulus is the true
+    Returns the complex band signal at the rate ``m × fs/n`` with m = ``next_fast_len(oversample × bins)``, the
+    5-smooth length at or above the oversampled band (the band is shifted to start at 0 Hz, which leaves its
+    modulus, the envelope, unchanged) and that rate (Hz).  Amplitude: the modulus is the true
     envelope, ``|z| = 2 |Σ_band X_k e^{...}| / n``.
     """
     k_lo = int(np.ceil(band[0] * n / fs - 1e-9))

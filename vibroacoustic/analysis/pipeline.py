@@ -316,15 +316,17 @@ def analyze(x, sample_rate: float, shaft_hz: float, bearing: Bearing, *, config:
             f"fs/{cfg.usable_bandwidth_ratio:g}, i.e. fs >= {2 * need * cfg.usable_bandwidth_ratio:.0f} Hz")
     seg_rev = 1.0 / cfg.resolution_orders
     n_rev = a.size / fs * shaft_hz
-    if n_rev < 3 * cfg.min_revolutions_per_segment:
+    need_rev = 3 * cfg.min_revolutions_per_segment  # three envelope segments at least
+    if n_rev < need_rev:
         raise InputError(
             f"signal too short: {a.size / fs:.3g} s is {n_rev:.1f} shaft revolutions; at least "
-            f"{3 * cfg.min_revolutions_per_segment:.0f} are needed for the envelope spectrum")
+            f"{need_rev:.0f} are needed for the envelope spectrum")
     seg_rev = min(seg_rev, n_rev / 3.0)
     warnings = []
-    if n_rev < 2 * 3 * cfg.min_revolutions_per_segment:
+    firm_rev = 2 * need_rev  # below this, warn that the diagnosis rests on few segments
+    if n_rev < firm_rev:
         warnings.append(f"short record: {n_rev:.0f} shaft revolutions gives only {n_rev / seg_rev:.1f} envelope "
-                        f"segments; {6 * cfg.min_revolutions_per_segment:.0f}+ revolutions make the diagnosis firmer")
+                        f"segments; {firm_rev:.0f}+ revolutions make the diagnosis firmer")
     ind = condition_indicators(a, units=units)
     shaft = estimate_shaft_speed(a, fs, float(shaft_hz), search=cfg.speed_search)
     if shaft.warning:

@@ -17,6 +17,7 @@ d = 0.2656 in, D = 1.122 in; multipliers BPFI 4.9469, BPFO 3.0530, FTF 0.3817, B
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import re
@@ -51,13 +52,14 @@ _BARE = re.compile(r"^(?P<record>\d+)$")
 _KINDS = {"IR": "inner", "OR": "outer", "B": "ball"}
 
 
+@functools.cache
 def _archive_table() -> dict[int, tuple]:
     """Record number → (rate Hz, end, kind, size in, clock, load hp) of the CWRU archive's numbered files.
 
     From the CWRU Bearing Data Center pages (normal baseline, 12k drive end, 48k drive end, 12k fan end),
     cross-checked against the record numbers in the redistribution's file names (``yyxyz/...``, e.g.
     ``12k_Fan_End_OR014@3_1_309.mat``, ``48k_Drive_End_OR021@3_0_250.mat``).  Used only for bare ``NNN.mat``
-    names; a named file's own name always wins.
+    names; a named file's own name always wins.  Built once (cached).
     """
     groups = [
         # rate, end, kind, size, clock, records by load 0..3 hp (None: not in the archive)

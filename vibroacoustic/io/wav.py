@@ -64,10 +64,6 @@ class CalibratedAudio:
     meta: dict = field(default_factory=dict)
 
 
-def _atomic_write_bytes(path: Path, writer) -> None:
-    atomic_write(path, writer)
-
-
 def write_wav(path, pressure, sample_rate: int, pa_per_full_scale: float, fmt: str = "float32",
               meta: dict | None = None) -> dict:
     """Write a calibrated mono WAV file and its JSON sidecar, atomically.
@@ -136,9 +132,9 @@ def write_wav(path, pressure, sample_rate: int, pa_per_full_scale: float, fmt: s
         with open(tmp, "w", encoding="utf-8") as f:
             f.write(text + "\n")
 
-    _atomic_write_bytes(path, _wav)
+    atomic_write(path, _wav)
     try:
-        _atomic_write_bytes(sidecar_path(path), _json)
+        atomic_write(sidecar_path(path), _json)
     except InputError:
         os.remove(path)
         raise

@@ -12,20 +12,8 @@ Flow = Callable[[np.ndarray, float, float], np.ndarray]
 """A flow map ``flow(y0, t0, T) -> y(t0 + T)`` (states and times in SI units)."""
 
 
-# ---------------------------------------------------------------------------------------------------------------
-# input checks
-# ---------------------------------------------------------------------------------------------------------------
-def _as_series(name: str, x, min_len: int = 2) -> np.ndarray:
-    a = np.asarray(x, dtype=float)
-    if a.ndim != 1:
-        raise InputError(f"{name} must be a 1-D array, got shape {a.shape}")
-    if a.size < min_len:
-        raise InputError(f"{name} needs at least {min_len} samples, got {a.size}")
-    if not np.all(np.isfinite(a)):
-        raise InputError(f"{name} contains NaN or infinite values")
-    return a
-
-
+# input checks (series: vibroacoustic._validate.series_1d, which, unlike analysis._checks.check_signal, accepts
+# a constant series, as the 0-1 test must)
 def _check_rng(rng) -> np.random.Generator:
     if not isinstance(rng, np.random.Generator):
         raise InputError("rng must be a numpy.random.Generator, e.g. numpy.random.default_rng(0)")

@@ -8,8 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..._validate import positive as _positive
+from ..._validate import series_1d
 from ...errors import InputError
-from ._checks import Flow, _as_series, _check_rng
+from ._checks import Flow, _check_rng
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -61,7 +62,7 @@ FIT_LEVELS = (0.3, 0.7)
 
 def delay_embedding(x, emb_dim: int, lag: int) -> np.ndarray:
     """Delay vectors X_i = (x_i, x_{i+J}, …, x_{i+(m−1)J}) (Takens), shape (n − (m−1)J, m), unit of ``x``."""
-    a = _as_series("signal", x)
+    a = series_1d(x, "signal", 2)
     m, J = int(emb_dim), int(lag)
     if m < 1 or J < 1:
         raise InputError(f"embedding dimension and lag must be at least 1, got {emb_dim!r}, {lag!r}")
@@ -185,7 +186,7 @@ def lyapunov_rosenstein(
     -------
     LyapunovResult
     """
-    a = _as_series("signal", x, min_len=16)
+    a = series_1d(x, "signal", 16)
     fs = _positive("sample rate", sample_rate)
     if max_points is not None and a.size > int(max_points):
         a = a[: int(max_points)]

@@ -7,8 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..._validate import positive as _positive
+from ..._validate import series_1d
 from ...errors import InputError
-from ._checks import _as_series
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -182,7 +182,7 @@ def strobe(signal, sample_rate: float, period: float, t0: float = 0.0, start_tim
     times, values : ndarray
         Strobe times (s) and interpolated values (unit of ``signal``).
     """
-    y = _as_series("signal", signal, min_len=4)
+    y = series_1d(signal, "signal", 4)
     fs = _positive("sample rate", sample_rate)
     T = _positive("period", period)
     t_first = start_time + 1.0 / fs
@@ -233,8 +233,8 @@ def poincare_section(
     -------
     PoincareSection
     """
-    xs = _as_series("x", x, min_len=4)
-    vs = _as_series("v", v, min_len=4)
+    xs = series_1d(x, "x", 4)
+    vs = series_1d(v, "v", 4)
     if xs.size != vs.size:
         raise InputError(f"x and v must have the same length, got {xs.size} and {vs.size}")
     t, px = strobe(xs, sample_rate, period, t0=t0, start_time=start_time)

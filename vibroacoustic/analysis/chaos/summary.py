@@ -7,8 +7,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..._validate import positive as _positive
+from ..._validate import series_1d
 from ...errors import InputError
-from ._checks import Flow, _as_series, _check_rng
+from ._checks import Flow, _check_rng
 from .lyapunov import BenettinResult, LyapunovResult, lyapunov_benettin, lyapunov_rosenstein
 from .poincare import PoincareSection, poincare_section, strobe
 from .zero_one import ZeroOneResult, zero_one_test
@@ -181,11 +182,11 @@ def chaos_indicators(
     -------
     ChaosIndicators
     """
-    x = _as_series("signal", signal, min_len=16)
+    x = series_1d(signal, "signal", 16)
     fs = _positive("sample rate", sample_rate)
     f = _positive("shaft speed", shaft_hz)
     _check_rng(rng)
-    v = np.gradient(x, 1.0 / fs) if velocity is None else _as_series("velocity", velocity, min_len=16)
+    v = np.gradient(x, 1.0 / fs) if velocity is None else series_1d(velocity, "velocity", 16)
     T = 1.0 / f
     sec = poincare_section(
         x, v, fs, T, t0=t0, start_time=start_time, tolerance=tolerance, max_period=max_period

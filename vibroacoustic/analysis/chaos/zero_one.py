@@ -6,8 +6,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..._validate import series_1d
 from ...errors import InputError
-from ._checks import _as_series, _check_rng
+from ._checks import _check_rng
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -99,7 +100,7 @@ def zero_one_test(
     -------
     ZeroOneResult
     """
-    phi = _as_series("series", series, min_len=20)
+    phi = series_1d(series, "series", 20)
     _check_rng(rng)
     N = phi.size
     if n_cut is None:
