@@ -10,6 +10,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from vibroacoustic.cli import main
+from vibroacoustic.reproduce import load_paper_table
 from vibroacoustic.reproduce.report import md_table, md_to_html
 
 
@@ -47,7 +48,7 @@ def test_light_run_writes_complete_files(tmp_path, capsys):
     assert rc == 0
     assert capsys.readouterr().out.strip().endswith("report.md")
     df = pd.read_csv(out / "tables.csv", dtype={"table": str})
-    assert len(df) == 58
+    assert len(df) == len(load_paper_table())  # one row per cell of the paper's tables
     for col in ("table", "fault", "fault_length_mm", "eccentricity_mm", "quantity", "unit", "paper", "ours",
                 "abs_error", "rel_error"):
         assert col in df.columns

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from ..io._atomic import atomic_write
+from ..io._atomic import atomic_write, save_png
 
 __all__ = ["Microphone", "DEFAULT_MICROPHONE", "spl_at", "spl_vs_distance", "write_sweep", "plot_sweep"]
 
@@ -149,10 +149,7 @@ def plot_sweep(df, path, title: str | None = None) -> None:
     mode = df["mode"].iloc[0] if "mode" in df and len(df) else ""
     ax.set_title(title or f"SPL versus distance ({mode} radiation model)")
     fig.tight_layout()
-    try:
-        atomic_write(path, lambda tmp: fig.savefig(tmp, format="png"))
-    finally:
-        plt.close(fig)
+    save_png(fig, path)
 
 
 def write_sweep(df, csv_path, png_path=None) -> None:

@@ -82,8 +82,6 @@ SOURCES = {"inner": "i", "outer": "o", "pedestal": "p"}
 MODES = ("paper", "physical")
 
 
-
-
 @dataclass(frozen=True)
 class RadiationSetup:
     """Air properties and source radii of the cylindrical radiation model (SI units).

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ..errors import InputError
 
-__all__ = ["atomic_write", "atomic_write_text"]
+__all__ = ["atomic_write", "atomic_write_text", "save_png"]
 
 
 def atomic_write(path: str | os.PathLike, writer: Callable[[str], object], *, suffix: str | None = None) -> Path:
@@ -54,3 +54,13 @@ def atomic_write(path: str | os.PathLike, writer: Callable[[str], object], *, su
 def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
     """Write a UTF-8 text file atomically (see :func:`atomic_write`)."""
     return atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+
+
+def save_png(fig, path: str | os.PathLike) -> Path:
+    """Save a matplotlib figure to ``path`` as PNG atomically (:func:`atomic_write`) and close it."""
+    import matplotlib.pyplot as plt
+
+    try:
+        return atomic_write(path, lambda tmp: fig.savefig(tmp, format="png"))
+    finally:
+        plt.close(fig)

@@ -194,10 +194,6 @@ def a_weighted_level_db(p, fs: float) -> float:
     return float(spl_db(p, fs, "A"))
 
 
-def _check_signal(p, fs) -> tuple[np.ndarray, float]:
-    return signal_1d(p, fs, "pressure signal")
-
-
 @dataclass(frozen=True)
 class ThirdOctaveLevels:
     """Third-octave band levels of a signal.
@@ -231,7 +227,7 @@ def third_octave_levels(p, fs: float, f_min: float = 20.0, f_max: float = 12500.
     """
     from scipy.signal import periodogram
 
-    x, fs = _check_signal(p, fs)
+    x, fs = signal_1d(p, fs, "pressure signal")
     freqs, psd = periodogram(x, fs=fs, window="hann", scaling="density")
     df = freqs[1] - freqs[0]
     ks = np.arange(math.floor(10 * math.log10(f_min / 1000.0) + 0.5), math.floor(10 * math.log10(f_max / 1000.0)
@@ -347,7 +343,7 @@ def loudness(p, fs: float, field: str = "free") -> Loudness:
     from mosqito.sq_metrics import loudness_zwst
     from scipy.signal import resample_poly
 
-    x, fs = _check_signal(p, fs)
+    x, fs = signal_1d(p, fs, "pressure signal")
     _check_field(field)
     if x.size < 0.1 * fs:
         raise InputError(f"loudness needs at least 0.1 s of signal, got {x.size / fs:.3g} s")
@@ -484,7 +480,7 @@ def tone_audibility(p, fs: float, tone_hz: float, *, search_hz: float | None = N
     """
     from scipy.signal import welch
 
-    x, fs = _check_signal(p, fs)
+    x, fs = signal_1d(p, fs, "pressure signal")
     if not (math.isfinite(tone_hz) and 20.0 <= tone_hz < fs / 2):
         raise InputError(f"tone frequency must lie between 20 Hz and Nyquist ({fs / 2:g} Hz), got {tone_hz!r}")
     nper = int(2 ** math.ceil(math.log2(fs / resolution_hz)))
@@ -508,7 +504,7 @@ def tone_audibility(p, fs: float, tone_hz: float, *, search_hz: float | None = N
         noise_lines = np.setdiff1d(band, tone_lines)
         noise_psd = psd[noise_lines]
     else:
-        b, _ = _check_signal(background, fs)
+        b, _ = signal_1d(background, fs, "pressure signal")
         if b.size < nper:
             raise InputError("the background signal is shorter than one analysis segment")
         _, psd_b = welch(b, fs=fs, window="hann", nperseg=nper, scaling="density")
@@ -560,7 +556,7 @@ def tone_prominence(p, fs: float, tone_hz: float) -> HearingVerdict:
     """
     from mosqito.sq_metrics import tnr_ecma_st
 
-    x, fs = _check_signal(p, fs)
+    x, fs = signal_1d(p, fs, "pressure signal")
     if not (math.isfinite(tone_hz) and 89.1 <= tone_hz <= 11200.0):
         raise InputError(f"ECMA-418-1 tone search covers 89.1 Hz to 11.2 kHz, got {tone_hz!r} Hz")
     _, tnr, _, freqs = tnr_ecma_st(x, fs, prominence=False)
@@ -609,7 +605,7 @@ def modulation_depth(p, fs: float, modulation_hz: float, band_hz: tuple[float, f
     """
     from scipy.signal import butter, hilbert, sosfiltfilt
 
-    x, fs = _check_signal(p, fs)
+    x, fs = signal_1d(p, fs, "pressure signal")
     if not (math.isfinite(modulation_hz) and 0 < modulation_hz < fs / 2):
         raise InputError(f"modulation rate must be between 0 and Nyquist, got {modulation_hz!r} Hz")
     if band_hz is not None:

@@ -73,8 +73,6 @@ INTEGRATION_BAND_HZ = (10.0, 5000.0)
 _ACUITY = {"snellen": ACUITY_ARCMIN * ARCMIN, "vernier": VERNIER_ARCSEC * ARCSEC}
 
 
-
-
 def _acuity(acuity: str) -> float:
     try:
         return _ACUITY[acuity]

@@ -106,10 +106,6 @@ def fingertip_threshold_displacement(frequency_hz, contact_area_m2: float = REFE
     return float(out) if out.ndim == 0 else out
 
 
-def _check_signal(x, fs, name="signal") -> tuple[np.ndarray, float]:
-    return signal_1d(x, fs, name)
-
-
 def _line_amplitudes(x: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
     """Peak amplitudes of the spectral lines of x (flat-top window: amplitude error < 0.01 dB off-bin)."""
     from scipy.signal import get_window
@@ -172,7 +168,7 @@ def fingertip_perception_from_acceleration(acceleration, fs: float, *,
     TouchVerdict
         As :func:`fingertip_perception`: ``value`` the displacement amplitude of the deciding line (m).
     """
-    a, fs = _check_signal(acceleration, fs, "acceleration signal")
+    a, fs = signal_1d(acceleration, fs, "acceleration signal")
     if a.size < fs / _RANGE_HZ[0]:
         raise InputError(f"need at least {1 / _RANGE_HZ[0]:g} s of signal to resolve {_RANGE_HZ[0]:g} Hz")
     freqs, amp = _line_amplitudes(a, fs)
@@ -214,7 +210,7 @@ def fingertip_perception(displacement=None, fs: float | None = None, *, amplitud
     if displacement is not None:
         if amplitude_m is not None:
             raise InputError("give either a displacement signal or amplitude_m/frequency_hz, not both")
-        x, fs = _check_signal(displacement, fs, "displacement signal")
+        x, fs = signal_1d(displacement, fs, "displacement signal")
         if x.size < fs / _RANGE_HZ[0]:
             raise InputError(f"need at least {1 / _RANGE_HZ[0]:g} s of signal to resolve {_RANGE_HZ[0]:g} Hz")
         freqs, amp = _line_amplitudes(x, fs)
@@ -314,7 +310,7 @@ def apply_iso2631_weighting(acceleration, fs: float, weighting: str = "Wk") -> n
         Weighted acceleration (m/s²).  Peaks of a zero-phase weighted signal can differ from those of the
         standard's causal filter by the phase; RMS values are identical.
     """
-    x, fs = _check_signal(acceleration, fs, "acceleration signal")
+    x, fs = signal_1d(acceleration, fs, "acceleration signal")
     spec = np.fft.rfft(x)
     freqs = np.fft.rfftfreq(x.size, 1.0 / fs)
     return np.fft.irfft(spec * iso2631_weighting(freqs, weighting), n=x.size)

@@ -8,10 +8,10 @@ matplotlib is imported inside the functions, with the Agg back-end.
 from __future__ import annotations
 
 from ..errors import InputError
-from ..io._atomic import atomic_write
+from ..io._atomic import save_png
 from ..units import MM
 
-__all__ = ["save_figure", "plot_time_response", "plot_phase_portraits", "plot_spl_distance", "plot_chaos"]
+__all__ = ["plot_time_response", "plot_phase_portraits", "plot_spl_distance", "plot_chaos"]
 
 
 def _plt():
@@ -21,15 +21,6 @@ def _plt():
     import matplotlib.pyplot as plt
 
     return plt
-
-
-def save_figure(fig, path) -> None:
-    """Save a matplotlib figure to ``path`` as PNG via a temporary file and :func:`os.replace`; close it."""
-    plt = _plt()
-    try:
-        atomic_write(path, lambda tmp: fig.savefig(tmp, format="png"))
-    finally:
-        plt.close(fig)
 
 
 def plot_time_response(response, path, title: str = "", window: float = 0.1) -> None:
@@ -66,7 +57,7 @@ def plot_time_response(response, path, title: str = "", window: float = 0.1) -> 
     for ax in axes:
         ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    save_figure(fig, path)
+    save_png(fig, path)
 
 
 def plot_phase_portraits(responses: dict, path, title: str = "") -> None:
@@ -107,7 +98,7 @@ def plot_phase_portraits(responses: dict, path, title: str = "") -> None:
             ax.grid(True, alpha=0.3)
     fig.suptitle(title or "Phase portraits of the pedestal in y")
     fig.tight_layout()
-    save_figure(fig, path)
+    save_png(fig, path)
 
 
 def plot_spl_distance(sweep, path, title: str = "") -> None:
@@ -159,5 +150,5 @@ def plot_chaos(df, path, title: str = "") -> None:
         ax.legend(fontsize=8)
     fig.suptitle(title or "Chaos indicators of the pedestal y motion against fault size")
     fig.tight_layout()
-    save_figure(fig, path)
+    save_png(fig, path)
 

@@ -79,12 +79,8 @@ def check_output_dir(out_dir) -> Path:
     return p
 
 
-def _write_text(path: Path, text: str) -> None:
-    atomic_write_text(path, text)
-
-
 def _write_csv(df, path: Path) -> None:
-    _write_text(path, df.to_csv(index=False))
+    atomic_write_text(path, df.to_csv(index=False))
 
 
 # -- markdown ---------------------------------------------------------------------------------------------------
@@ -455,13 +451,13 @@ def write_report(out_dir, choices: Choices | None = None, *, fit_result=None, pr
         files.append("p2p_choices.csv")
     if fit_result is not None:
         _write_csv(fit_result.combinations, out / "fit_combinations.csv")
-        _write_text(out / "fit.json", json.dumps({
+        atomic_write_text(out / "fit.json", json.dumps({
             "choices": fit_result.choices.as_dict(), "objective": fit_result.objective,
             "n_simulations": fit_result.n_simulations, "wall_time_s": fit_result.wall_time,
             "budget": {k: (list(v) if isinstance(v, tuple) else v) for k, v in vars(fit_result.budget).items()},
         }, indent=2))
         files += ["fit_combinations.csv", "fit.json"]
-    _write_text(out / "choices.json", json.dumps(choices.as_dict(), indent=2))
+    atomic_write_text(out / "choices.json", json.dumps(choices.as_dict(), indent=2))
     files.append("choices.json")
 
     wall = time.perf_counter() - t_start
@@ -474,8 +470,8 @@ def write_report(out_dir, choices: Choices | None = None, *, fit_result=None, pr
         say(f"Figure 3 refit skipped: {exc}")
     md = _markdown(cmp, choices, res, concl, chaos_df, sens_df, p2p_df, modes_df, phys_df, fit_result, sweep,
                    rep.wall_time, wall, viewing_distance, alt, _p2p_displacements(rep.responses))
-    _write_text(out / "report.md", md)
-    _write_text(out / "report.html", md_to_html(md))
+    atomic_write_text(out / "report.md", md)
+    atomic_write_text(out / "report.html", md_to_html(md))
     files += ["report.md", "report.html"]
     say(f"report written to {out} ({wall:.1f} s)")
     return ReportResult(out, tuple(files), cmp, res, concl, time.perf_counter() - t_start)
