@@ -151,6 +151,20 @@ def _pressure_summary(wave, fs: float) -> dict:
             "loudness_sone": loud.sone, "loudness_phon": loud.phon}
 
 
+def _with_background(p, fs: float, args):
+    """Pressure ``p`` (Pa) plus pink background noise at ``--background-dba``, if asked for.
+
+    The same noise realisation for A and B (same seed), so that the deltas are the machine's alone.
+    """
+    if args.background_dba is None:
+        return p
+    import numpy as np
+
+    from ..acoustics.render import background_noise
+
+    return p + background_noise(p.size, fs, args.background_dba, "pink", np.random.default_rng(args.seed))
+
+
 def describe(response, label: str, args) -> dict:
     """Everything measured on one simulated response (SI inside, units in the keys)."""
     import numpy as np
@@ -164,12 +178,7 @@ def describe(response, label: str, args) -> dict:
     phys = radiate(response, mic, mode="physical")
     steady = response.steady()
     fs = float(steady.sample_rate)
-    wave = phys.waveform
-    if args.background_dba is not None:
-        from ..acoustics.render import background_noise
-
-        # the same noise realisation for A and B (same seed), so the deltas are the machine's alone
-        wave = wave + background_noise(wave.size, fs, args.background_dba, "pink", np.random.default_rng(args.seed))
+    wave = _with_background(phys.waveform, fs, args)
     # the pedestal direction that moves most: its peak-to-peak is the blur width and the felt motion
     p2p = {d: sight.peak_to_peak(steady.disp(d)) for d in ("x_p", "y_p")}
     dof = max(p2p, key=p2p.get)
@@ -211,13 +220,8 @@ def describe_wav(path: str, args) -> dict:
     from ..perception import hearing
 
     audio = read_wav(path)
-    p, fs = audio.pressure, float(audio.sample_rate)
-    if args.background_dba is not None:
-        import numpy as np
-
-        from ..acoustics.render import background_noise
-
-        p = p + background_noise(p.size, fs, args.background_dba, "pink", np.random.default_rng(args.seed))
+    fs = float(audio.sample_rate)
+    p = _with_background(audio.pressure, fs, args)
     meta = audio.meta or {}
     sc = meta.get("scenario")
     kind, f_defect = _defect_from(sc, None)
