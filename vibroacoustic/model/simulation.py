@@ -20,7 +20,7 @@ import numpy as np
 
 from ..errors import InputError, SimulationError
 from . import _kernels as K
-from .parameters import Scenario
+from .parameters import MIN_RATE_PER_DEFECT_HZ, Scenario
 from .response import DOFS, Response
 
 __all__ = ["simulate", "flow", "pack_parameters", "slip_table", "default_tolerances", "initial_state"]
@@ -320,7 +320,7 @@ def flow(scenario: Scenario, *, method: str = "fast", rtol: float | None = None)
     """
     sc = scenario.with_(slip=0.0)
     freqs = sc.params.bearing.frequencies(sc.shaft_speed)
-    f_min = 10.0 * max(freqs.bpfi_hz, 2 * freqs.bsf_hz, freqs.bpfo_hz)
+    f_min = MIN_RATE_PER_DEFECT_HZ * max(freqs.bpfi_hz, 2 * freqs.bsf_hz, freqs.bpfo_hz)  # as Scenario requires
 
     def phi(y0: np.ndarray, t0: float, T: float) -> np.ndarray:
         if not (math.isfinite(T) and T > 0):
