@@ -720,6 +720,24 @@ def _accels_at(ts, w, o, cc, sc, cw, sw, p, slip, gen, pt, jw, beta):
 
 
 @njit(cache=True, inline="always", fastmath=_FMV)
+def _output_sample(i, tk, dt, w, cc0, sc0, cw0, sw0, p, slip, gen, pt, jw, beta, disp, vel, acc):
+    """Row ``i`` of the outputs at time ``tk``, ``dt`` s after the step start, from the state in ``w[W_T:]``.
+
+    Displacement (m) and velocity (m/s) as stored; acceleration (m/s²) by Eq. (1) there (:func:`_accels_at`, ball
+    ``jw`` in the defect window at extra clearance ``beta`` m), with the cage and shaft angles rotated by ``dt``
+    from their step-start cos/sin.
+    """
+    cc, sc = rot_small(cc0, sc0, pt[P_WC] * dt)
+    cw, sw = rot_small(cw0, sw0, pt[P_WS] * dt)
+    a0, a1, a2, a3, a4, a5, _ = _accels_at(tk, w, W_T, cc, sc, cw, sw, p, slip, gen, pt, jw, beta)
+    for m in range(6):
+        disp[i, m] = w[W_T + m]
+        vel[i, m] = w[W_T + 6 + m]
+    acc[i, 0], acc[i, 1], acc[i, 2] = a0, a1, a2
+    acc[i, 3], acc[i, 4], acc[i, 5] = a3, a4, a5
+
+
+@njit(cache=True, inline="always", fastmath=_FMV)
 def _stage(st, w, h, t, t_new, rot, cc1, sc1, cw1, sw1, p, slip, gen, pt, jwm):
     """Stage ``st`` (1-6) of a Tsitouras 5(4) step; returns the contact mask there.
 
@@ -860,16 +878,9 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
         for m in range(n):
             w[W_T + m] = w[W_Y + m]
         tk = t_out[i_out]
-        cc, sc = rot_small(cc0, sc0, wc * (tk - t))
-        cw, sw = rot_small(cw0, sw0, ws * (tk - t))
         jwk, umk = window_position(tk, pt)
-        a0, a1, a2, a3, a4, a5, _ = _accels_at(tk, w, W_T, cc, sc, cw, sw, p, slip, gen, pt, jwk,
-                                               window_beta(umk, pt))
-        for m in range(6):
-            disp[i_out, m] = w[W_T + m]
-            vel[i_out, m] = w[W_T + 6 + m]
-        acc[i_out, 0], acc[i_out, 1], acc[i_out, 2] = a0, a1, a2
-        acc[i_out, 3], acc[i_out, 4], acc[i_out, 5] = a3, a4, a5
+        _output_sample(i_out, tk, tk - t, w, cc0, sc0, cw0, sw0, p, slip, gen, pt, jwk, window_beta(umk, pt),
+                       disp, vel, acc)
         i_out += 1
     while i_out < i1:
         if steps >= max_steps:
@@ -971,15 +982,9 @@ def integrate_chunk(y, t, h, t_out, i0, i1, p, slip, gen, rtol, atol, h_max, max
                         dm = W_D + m
                         w[W_T + m] = w[W_Y + m] + th * (w[dm] + th1 * (w[dm + n] + th * (w[dm + 2 * n]
                                                                                        + th1 * w[dm + 3 * n])))
-                    cc, sc = rot_small(cc0, sc0, wc * (tk - t))
-                    cw, sw = rot_small(cw0, sw0, ws * (tk - t))
                     bk = window_beta(min(umm + ru * (tk - t_mid), pt[T_UWIDTH]), pt) if jwm >= 0 else 0.0
-                    a0, a1, a2, a3, a4, a5, _ = _accels_at(tk, w, W_T, cc, sc, cw, sw, p, slip, gen, pt, jwm, bk)
-                    for m in range(6):
-                        disp[i_out, m] = w[W_T + m]
-                        vel[i_out, m] = w[W_T + 6 + m]
-                    acc[i_out, 0], acc[i_out, 1], acc[i_out, 2] = a0, a1, a2
-                    acc[i_out, 3], acc[i_out, 4], acc[i_out, 5] = a3, a4, a5
+                    _output_sample(i_out, tk, tk - t, w, cc0, sc0, cw0, sw0, p, slip, gen, pt, jwm, bk, disp, vel,
+                                   acc)
                     i_out += 1
             decay = max(0.0, 1.0 - h / tau)  # first order in h/tau, steps are far shorter than tau
             for m in range(n):
