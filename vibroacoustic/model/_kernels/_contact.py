@@ -25,6 +25,7 @@ from numba import njit
 
 from ._layout import (
     _FMV,
+    KERNEL_FLAGS,
     N_LANES,
     P_CLEAR,
     P_COSSP,
@@ -84,7 +85,7 @@ def hertz(alpha, kb):
     return kb * alpha * math.sqrt(alpha)
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, **KERNEL_FLAGS)
 def defect_beta(u, depth, gamma, width):
     """Eq. (5): extra clearance β of a ball at angle u = mod(φ − ε, 2π) past the defect's leading edge (m).
 
@@ -158,7 +159,7 @@ def slip_jitter(slip, k0, frac, j):
 
 
 # ---- general loop: any exponent, slip, ball defects --------------------------------------------------------------
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, **KERNEL_FLAGS)
 def contact_force(t, dx, dy, p, slip, c0, s0):
     """Sum of the Hertz ball forces of Eq. (2) on the inner ring (N), returned as (F_x, F_y).
 
@@ -168,7 +169,7 @@ def contact_force(t, dx, dy, p, slip, c0, s0):
     return fx, fy
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, **KERNEL_FLAGS)
 def contact_force_mask(t, dx, dy, p, slip, c0, s0):
     """Sum of the Hertz ball forces of Eq. (2) on the inner ring (N) and the contact bitmask: (F_x, F_y, mask).
 
@@ -259,7 +260,7 @@ def contact_force_mask(t, dx, dy, p, slip, c0, s0):
     return fx, fy, mask
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, **KERNEL_FLAGS)
 def ball_alpha(j, t, dx, dy, p, slip, c0, s0):
     """Approach α_j of ball ``j`` (0-based) of Eq. (4) (m), positive in contact; same formulas as the force loops."""
     nb = int(p[P_NB])
@@ -315,7 +316,7 @@ def rot_small(c, s, delta):
 
 
 # ---- specialised loop of the stepper: no slip, exponent 3/2, healthy or race defect -------------------------
-@njit(cache=True)
+@njit(cache=True, **KERNEL_FLAGS)
 def specialised_contact(p):
     """True when :func:`race_force` covers the parameters: no slip, Hertz exponent 3/2, healthy or race defect.
 
@@ -329,7 +330,7 @@ def specialised_contact(p):
             and (int(p[P_FKIND]) == 0 or p[P_FWIN] < TWO_PI / nb))
 
 
-@njit(cache=True)
+@njit(cache=True, **KERNEL_FLAGS)
 def fill_ball_directions(tab, o, nb):
     """Write cos(2πj/M) for j < N_LANES, then sin(2πj/M), into ``tab[o:o + 2 N_LANES]`` (zeros for j ≥ M = ``nb``).
 

@@ -22,6 +22,7 @@ from ._contact import (
     wrap_angle,
 )
 from ._layout import (
+    KERNEL_FLAGS,
     N_STATE,
     P_CLEAR,
     P_FDEPTH,
@@ -41,7 +42,7 @@ from ._layout import (
 __all__ = ["first_contact_change", "next_kink", "_alpha_dense", "_next_crossing"]
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, **KERNEL_FLAGS)
 def _alpha_dense(j, th, t, h, y, d, o, p, slip, cc0, sc0, coff, soff):
     """α_j (m) on the step's continuous extension at t + θh; ``coff, soff`` = cos, sin of 2π j/M.
 
@@ -69,7 +70,7 @@ def _alpha_dense(j, th, t, h, y, d, o, p, slip, cc0, sc0, coff, soff):
     return alpha
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, **KERNEL_FLAGS)
 def first_contact_change(changed, t, h, y, d, o, p, slip, cc0, sc0):
     """Earliest θ in [0, 1] at which a ball of bitmask ``changed`` gains or loses contact inside a step.
 
@@ -124,7 +125,7 @@ def first_contact_change(changed, t, h, y, d, o, p, slip, cc0, sc0):
     return th_min
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, **KERNEL_FLAGS)
 def _next_crossing(u, rate, edge):
     """Time (s) until an angle u moving at ``rate`` (rad/s) next passes ``edge`` modulo 2π; inf if it stands still."""
     if rate > 0.0:
@@ -134,7 +135,7 @@ def _next_crossing(u, rate, edge):
     return math.inf
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, **KERNEL_FLAGS)
 def next_kink(t, p, slip):
     """First time after ``t`` (s) at which the right-hand side is not smooth in time; ``inf`` if never.
 

@@ -20,7 +20,7 @@ __all__ = [
     "FAULT_CODES", "N_STATE", "STATUS_OK", "STATUS_NONFINITE", "STATUS_DIVERGED", "STATUS_STEP_UNDERFLOW",
     "STATUS_MAX_STEPS", "TWO_PI", "LOG_1EM4", "T_IMP", "T_IMO", "T_IMI", "T_WSU", "T_UWIDTH", "T_SPACING",
     "T_ISPACING", "N_TUPLE", "N_LANES", "W_DIRS", "W_Y", "W_T", "W_1", "W_K", "W_D", "W_TAB", "W_B", "W_SIZE",
-    "param_tuple", "_FM", "_FMV",
+    "param_tuple", "_FM", "_FMV", "KERNEL_FLAGS",
 ]
 
 P_MP, P_MO, P_MI = 0, 1, 2
@@ -49,6 +49,17 @@ LOG_1EM4 = math.log(1e-4)
 _FM = {"contract", "arcp"}
 _FMV = {"contract", "arcp", "reassoc", "nsz"}
 
+# the flags of every kernel compiled on its own, i.e. every one not inline="always" except the stepper.  Such a
+# kernel can exist in two copies in one process: its own compiled library and the copy linked into a caller's,
+# and a call goes to whichever the JIT linker met first (one that was compiled or loaded from the cache earlier).
+# With fast-math flags the two copies round differently (LLVM fuses and reassociates each as inlining allows), so
+# results would depend on what ran first; without them every copy gives the IEEE result of the source.  Both
+# flags are set because a kernel that leaves one unset inherits it from the caller it is first compiled for
+# (numba 0.68 numba/core/cpu.py, CPUTargetOptions.finalize: flags.inherit_if_not_set).  The stepper
+# (integrate_chunk) has one copy and keeps _FMV; the contact loops it inlines are compiled with its flags.
+# How this was found: docs/performance.md, "One result whatever ran first".
+KERNEL_FLAGS = {"fastmath": False, "error_model": "numpy"}
+
 # ---- derived constants appended by param_tuple ----------------------------------------------------------------
 T_IMP, T_IMO, T_IMI = N_PAR, N_PAR + 1, N_PAR + 2  # reciprocal masses (1/kg)
 T_WSU, T_UWIDTH = N_PAR + 3, N_PAR + 4  # ω_s for an inner-race defect, else 0 (rad/s); window width (-1: none)
@@ -70,7 +81,7 @@ W_B = W_TAB + W_DIRS  # β of the defect-window ball at stages 1-6 (index W_B + 
 W_SIZE = W_B + 7
 
 
-@njit(cache=True)
+@njit(cache=True, **KERNEL_FLAGS)
 def param_tuple(p):
     """The packed parameters ``p`` plus derived constants as one tuple of ``N_TUPLE`` floats (SI).
 

@@ -13,6 +13,7 @@ from numba import njit
 from ._contact import contact_force
 from ._layout import (
     _FM,
+    KERNEL_FLAGS,
     P_CB,
     P_COX,
     P_COY,
@@ -36,7 +37,7 @@ from ._layout import (
 __all__ = ["rhs", "rhs_trig", "lin_accels", "_derivative_into"]
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, **KERNEL_FLAGS)
 def rhs(t, y, p, slip, out):
     """Right-hand side of Eq. (1) as a first-order system; writes dy/dt into ``out`` (m/s, m/s²).
 
@@ -49,7 +50,7 @@ def rhs(t, y, p, slip, out):
     rhs_trig(t, y, p, slip, out, math.cos(wc), math.sin(wc), math.cos(ws), math.sin(ws))
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, **KERNEL_FLAGS)
 def rhs_trig(t, y, p, slip, out, cc, sc, cw, sw):
     """:func:`rhs` with cos/sin of the cage angle (cc, sc) and of the shaft angle (cw, sw) given.
 

@@ -24,6 +24,7 @@ from ._contact import (
 from ._events import first_contact_change, next_kink
 from ._layout import (
     _FMV,
+    KERNEL_FLAGS,
     LOG_1EM4,
     N_STATE,
     P_FGAMMA,
@@ -56,7 +57,7 @@ from ._tsitouras import _A, _C, _D, _E
 __all__ = ["integrate_chunk", "fill_times", "_eval_rhs", "_accels_at", "_output_sample", "_stage"]
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, **KERNEL_FLAGS)
 def fill_times(out, rate, t0):
     """Output times (s) in place: out[i] = i / rate + t0, the same rounding as ``np.arange(n) / rate + t0``.
 
@@ -66,7 +67,7 @@ def fill_times(out, rate, t0):
         out[i] = i / rate + t0
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, **KERNEL_FLAGS)
 def _eval_rhs(gen, t, y, p, slip, pt, w, out):
     """dy/dt at (t, y) into ``out`` with exact trig (start of a chunk, after a jump); returns the contact mask.
 
