@@ -362,10 +362,8 @@ def test_kill_9_midway_then_rerun_ends_byte_identical(tmp_path):
         return [sys.executable, "-m", "vibroacoustic", "dataset", str(spec), "--out", str(folder), "--workers", "0",
                 "--no-progress"]
 
-    # Every run in a child process, after one that fills numba's cache: a process that compiles the kernels
-    # itself gives results that differ at round-off from the second 0.5 s chunk on (a known issue, see
-    # docs/mcap.md "Determinism"); with the cache present every process runs the same machine code.
-    assert subprocess.run(cmd_for(tmp_path / "warm"), env=ENV, capture_output=True).returncode == 0
+    # every run in a child process: the first may compile the kernels, the others load them from the cache, and
+    # all must give the same bytes (tests/test_jit_determinism.py)
     full = tmp_path / "full"
     assert subprocess.run(cmd_for(full), env=ENV, capture_output=True).returncode == 0
     out = tmp_path / "killed"
@@ -435,3 +433,26 @@ def test_dataset_bench_draws_recordings_like_detectability_toml():
             assert r[k] == (tuple(map(tuple, v)) if k == "microphones" else v), k
         for k in ("fault_type", "fault_size_mm", "eccentricity_mm", "noise_rms_m_s2", "slip"):
             assert r[k] in ladder[k], k
+
+
+def test_a_dataset_of_another_simulator_revision_is_not_resumed(tmp_path):
+    """A folder made by a simulator whose output bits differ (``model.revision``) is refused before any work:
+    resuming it would keep its recordings beside new ones that differ at round-off."""
+    from vibroacoustic.datasets._generate import IDENTITY, _identity_doc
+    from vibroacoustic.model.revision import OUTPUT_REVISION
+
+    spec = D.load_spec(SMOKE)
+    out = tmp_path / "old"
+    (out / "recordings").mkdir(parents=True)
+    doc = _identity_doc(spec)
+    assert doc["simulator_revision"] == OUTPUT_REVISION
+    del doc["simulator_revision"]  # as written before revision 2
+    (out / IDENTITY).write_text(json.dumps(doc))
+    before = tree_bytes(out)
+    with pytest.raises(InputError, match=f"revision 1, this is revision {OUTPUT_REVISION}"):
+        D.generate(SMOKE, out, workers=0, progress=False)
+    assert tree_bytes(out) == before
+    # the same folder with this revision's identity is resumed (here: made from scratch)
+    doc["simulator_revision"] = OUTPUT_REVISION
+    (out / IDENTITY).write_text(json.dumps(doc))
+    assert D.generate(SMOKE, out, workers=0, progress=False).n_generated == len(spec)

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import InputError
+from ..model.revision import OUTPUT_REVISION
 from ._synth import PARTIAL_SUFFIX, write_many, write_one
 from .spec import PARAMETERS, DatasetSpec, format_value, load_spec
 
@@ -77,7 +78,8 @@ def _identity_doc(spec: DatasetSpec) -> dict:
     from ..io.mcap_contract import CONTRACT
 
     return {"format": _FORMAT, "contract": CONTRACT, "name": spec.name, "fingerprint": spec.fingerprint,
-            "seed": spec.seed, "splits": spec.splits, "n_recordings": len(spec), "block_s": spec.block_s,
+            "simulator_revision": OUTPUT_REVISION, "seed": spec.seed, "splits": spec.splits,
+            "n_recordings": len(spec), "block_s": spec.block_s,
             "summary_s": spec.summary_s, "description": spec.description}
 
 
@@ -98,6 +100,11 @@ def _prepare_folder(out: Path, spec: DatasetSpec) -> None:
                 raise InputError(f"{out} holds a different dataset ({doc.get('name')!r}, fingerprint "
                                  f"{str(doc.get('fingerprint'))[:12]}, not {spec.fingerprint[:12]}): choose "
                                  "another --out")
+            made_by = doc.get("simulator_revision", 1)  # datasets before revision 2 did not record it
+            if made_by != OUTPUT_REVISION:
+                raise InputError(f"{out} was made by simulator output revision {made_by!r}, this is revision "
+                                 f"{OUTPUT_REVISION}: its recordings would differ at round-off from new ones; "
+                                 "choose another --out, or delete the folder to make it anew")
         elif any(out.iterdir()):
             raise InputError(f"{out} is not empty and holds no {IDENTITY}: refusing to write a dataset into it")
     if not os.access(out if out.is_dir() else _existing_parent(out), os.W_OK):

@@ -1,0 +1,17 @@
+"""The simulator's output revision: raised whenever a change alters the bits :func:`simulate` returns.
+
+A dataset records the revision that made it (``dataset.json``), and a run that would resume a dataset of another
+revision is refused: its complete recordings would be kept beside new ones that differ at round-off.
+
+Revisions:
+
+1. the first datasets (MCAP contract ``vibroacoustic.mcap/1``);
+2. the stepper's callees compiled without fast-math, so that a process which compiled the kernels and one which
+   loaded numba's cache give the same bits (``docs/performance.md``, "One result whatever ran first").
+"""
+
+from __future__ import annotations
+
+__all__ = ["OUTPUT_REVISION"]
+
+OUTPUT_REVISION = 2
