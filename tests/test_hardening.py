@@ -382,6 +382,23 @@ def test_json_to_a_full_device_is_one_line_exit_2(tmp_path):
     _one_error_line(r.stderr, "cannot write to standard output")
 
 
+
+def test_the_automatic_progress_bar_stays_out_of_logs_and_pipes(monkeypatch, capsys):
+    """Cause: a run slower than 2 s (e.g. one that compiles the kernels) wrote tqdm lines into a captured stderr
+    before the one-line error.  ``progress=None`` now draws only on a terminal; ``True`` still forces it."""
+    import itertools
+
+    import vibroacoustic as va
+    from vibroacoustic.model import simulation
+
+    ticks = itertools.count(0.0, 10.0)  # every clock reading 10 s after the last: the run looks slow
+    monkeypatch.setattr(simulation._time, "perf_counter", lambda: next(ticks))
+    sc = va.Scenario(duration=0.6, transient=0.1)
+    va.simulate(sc)
+    assert "sim-s" not in capsys.readouterr().err  # captured stderr is no terminal
+    va.simulate(sc, progress=True)
+    assert "sim-s" in capsys.readouterr().err
+
 def test_unexpected_exception_is_one_line_exit_2(monkeypatch, capsys):
     """Cause: any exception other than InputError/SimulationError escaped main() as a traceback."""
     import vibroacoustic.cli.simulate as sim

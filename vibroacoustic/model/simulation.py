@@ -163,7 +163,8 @@ def simulate(
     y0 : ndarray, shape (12,), optional
         Initial state (m, m/s); default :func:`initial_state`.
     progress : bool, optional
-        Show a progress bar; ``None`` shows one only for runs that last more than 2 s of wall time.
+        Show a progress bar (on stderr); ``None`` shows one only for runs that last more than 2 s of wall time
+        and only when stderr is a terminal (not into a log or a pipe).
     reference_method : str
         ``solve_ivp`` method of the reference path ("DOP853" or "RK45").
     t0 : float
@@ -291,7 +292,8 @@ def _run_fast(y, t_out, p, slip, rtol, atol, h_max, progress, out=None):
             if bar is None and progress is not False and (progress or _time.perf_counter() - start > 2.0):
                 from tqdm import tqdm
 
-                bar = tqdm(total=round(float(t_out[-1]), 6), unit="sim-s", desc="simulate", leave=False)
+                bar = tqdm(total=round(float(t_out[-1]), 6), unit="sim-s", desc="simulate", leave=False,
+                           disable=None if progress is None else False)  # None: a terminal only
             if bar is not None:
                 bar.n = round(float(t_out[i0 - 1]), 6)
                 bar.refresh()
