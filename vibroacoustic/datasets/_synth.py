@@ -40,12 +40,14 @@ def rngs_of(row: dict, dataset_seed: int) -> tuple[np.random.Generator, np.rando
 def metadata_of(row: dict, extra: dict | None = None) -> dict:
     """The ``scenario`` metadata strings of a recording: every parameter and label, plus ``extra``."""
     from ..io.mcap_contract import CONTRACT
+    from ..model.revision import OUTPUT_REVISION
 
     meta = {k: format_value(row[k]) for k in PARAMETERS}
     for k in ("recording_id", "group_id", "split", "sweep"):
         meta[k] = str(row[k])
     meta["dataset"] = str(row.get("dataset", ""))
     meta["contract"] = CONTRACT
+    meta["simulator_revision"] = str(OUTPUT_REVISION)  # which simulator made the numbers (model/revision.py)
     for k, v in (extra or {}).items():
         meta[k] = format_value(v)
     return meta
