@@ -3,12 +3,11 @@
 Eq. (3) ball direction (:func:`rotate`), Eq. (4) approach α_j (:func:`approach`), Eq. (5) defect clearance β
 (:func:`defect_beta`, :func:`defect_angle`, :func:`wrap_angle`, :func:`subtract_ball_defect`), Eq. (2) Hertz force
 (:func:`hertz`) and the slip jitter of the ball angles (:func:`slip_row`, :func:`slip_jitter`) are small inlined
-kernels, used by the single-ball approach of the root finder (:func:`ball_alpha`,
+kernels, used by the general loop :func:`contact_force_mask` (slip, any exponent, ball defects), the
+single-ball approach of the root finder (:func:`ball_alpha`,
 :func:`~vibroacoustic.model._kernels._events._alpha_dense`), the event search
 (:func:`~vibroacoustic.model._kernels._events.next_kink`) and the stepper's vectorised loop
-(:func:`race_force_at`).  The general loop :func:`contact_force_mask` (slip, any exponent, ball defects) keeps
-its own inline expressions of the same equations: routing it through the shared kernels changed its round-off
-inside the compiled stepper (numba's inlining; ``docs/performance.md``), and results are kept bit-identical.
+(:func:`race_force_at`): each equation is written once.
 The independent NumPy twin is :mod:`vibroacoustic.model._reference`.
 
 ``_nrt=False`` (numba's switch for its reference-counting runtime) is set on the kernels that the stepper calls
@@ -194,31 +193,17 @@ def contact_force_mask(t, dx, dy, p, slip, c0, s0):
     s = s0
     dc = p[P_COSSP]
     ds = p[P_SINSP]
-    # slip table: row k holds the jitter of every ball at t = k * dt (linear interpolation between rows)
     k0 = 0
     frac = 0.0
     if slip_on:
-        pos = t / p[P_SLIP_DT]
-        k0 = int(pos)
-        if k0 >= slip.shape[0] - 1:
-            k0 = slip.shape[0] - 2
-        frac = pos - k0
-    # u0: angle of ball 1 past the defect's leading edge, mod 2π (outer race: ball angle; inner race: ball angle
-    # relative to the rotating inner ring; ball defect: spin angle of ball 1)
-    u0 = 0.0
-    if kind == 1:
-        u0 = (theta0 - p[P_FEPS]) % TWO_PI
-    elif kind == 2:
-        u0 = (theta0 - p[P_WS] * t - p[P_FEPS]) % TWO_PI
-    elif kind == 3:
-        u0 = (p[P_WBS] * t - p[P_FEPS]) % TWO_PI
+        k0, frac = slip_row(t, p, slip)
+    u = defect_angle(t, p, kind)  # of ball 1 (Eq. 5); the next ball's is one spacing on
     fx = 0.0
     fy = 0.0
     mask = 0
-    u = u0
     for j in range(nb):
         if slip_on:
-            jit = (1.0 - frac) * slip[k0, j] + frac * slip[k0 + 1, j]
+            jit = slip_jitter(slip, k0, frac, j)
             ang = theta0 + j * spacing + jit
             cj = math.cos(ang)
             sj = math.sin(ang)
@@ -226,29 +211,19 @@ def contact_force_mask(t, dx, dy, p, slip, c0, s0):
             jit = 0.0
             cj = c
             sj = s
-        alpha = dx * cj + dy * sj - clear
+        alpha = approach(dx, dy, cj, sj, clear)
         if kind == 1 or kind == 2:
-            uj = u + jit
-            if uj < 0.0:
-                uj += TWO_PI
-            elif uj >= TWO_PI:
-                uj -= TWO_PI
+            uj = wrap_angle(u + jit)
             if uj <= width:
                 alpha -= defect_beta(uj, depth, gamma, width)
             u += spacing
             if u >= TWO_PI:
                 u -= TWO_PI
         elif kind == 3 and j == 0:
-            if u <= width:  # defect facing the outer race
-                alpha -= defect_beta(u, depth, gamma, width)
-            ui = u - math.pi  # defect facing the inner race
-            if ui < 0.0:
-                ui += TWO_PI
-            if ui <= width:
-                alpha -= defect_beta(ui, depth, gamma, width)
+            alpha = subtract_ball_defect(alpha, u, depth, gamma, width)
         if alpha > 0.0:
             if expo == 1.5:
-                f = kb * alpha * math.sqrt(alpha)
+                f = hertz(alpha, kb)
             else:
                 f = kb * alpha**expo
             fx += f * cj
@@ -256,7 +231,7 @@ def contact_force_mask(t, dx, dy, p, slip, c0, s0):
             if j < 63:
                 mask |= 1 << j
         if not slip_on:
-            c, s = c * dc - s * ds, s * dc + c * ds
+            c, s = rotate(c, s, dc, ds)
     return fx, fy, mask
 
 
@@ -283,12 +258,7 @@ def ball_alpha(j, t, dx, dy, p, slip, c0, s0):
         uj = wrap_angle((defect_angle(t, p, kind) + j * spacing) % TWO_PI + jit)
         alpha -= defect_beta(uj, depth, gamma, width)
     elif kind == 3 and j == 0:
-        u0 = (p[P_WBS] * t - p[P_FEPS]) % TWO_PI
-        alpha -= defect_beta(u0, depth, gamma, width)
-        ui = u0 - math.pi
-        if ui < 0.0:
-            ui += TWO_PI
-        alpha -= defect_beta(ui, depth, gamma, width)
+        alpha = subtract_ball_defect(alpha, defect_angle(t, p, kind), depth, gamma, width)
     return alpha
 
 
