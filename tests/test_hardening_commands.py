@@ -430,3 +430,17 @@ def test_listening_test_reference_tone_option_is_checked_before_rendering(tmp_pa
     assert main(["listening-test", "--out", str(out), "--reference-tone-db", level, "--n-sizes", "3"]) == 2
     _one_error_line(capsys.readouterr().err, "reference tone")
     assert not out.exists()
+
+
+def test_listening_test_out_where_nothing_can_be_written_is_refused_before_rendering(monkeypatch, capsys):
+    """Before: `listening-test --out /proc/x` rendered every stimulus (minutes) and only then failed to make its
+    temporary build folder beside the target."""
+    if not Path("/proc").is_dir():
+        pytest.skip("no /proc on this system")
+    import vibroacoustic.model as model
+
+    calls = []
+    monkeypatch.setattr(model, "simulate", lambda *a, **k: calls.append(a) or 1 / 0)
+    assert main(["listening-test", "--out", "/proc/vibroacoustic-lt", "--n-sizes", "3", "--no-gallery"]) == 2
+    _one_error_line(capsys.readouterr().err, "cannot write in /proc")
+    assert calls == []

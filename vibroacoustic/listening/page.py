@@ -246,6 +246,10 @@ def build(out, *, conditions=DEFAULT_CONDITIONS, ladder_mm=DEFAULT_LADDER_MM, se
     parent = out.parent if str(out.parent) else Path(".")
     if not parent.is_dir():
         raise InputError(f"cannot build {out}: folder {parent} does not exist")
+    try:  # that the build can be written there, before minutes of rendering (the real one is made at the end)
+        Path(tempfile.mkdtemp(prefix=f".{out.name}.build-", dir=parent)).rmdir()
+    except OSError as exc:
+        raise InputError(f"cannot build {out}: cannot write in {parent} ({exc.strerror or exc})") from None
 
     mic = Microphone(microphone_distance_m, 0.0)
     say = progress or (lambda msg: None)
