@@ -444,3 +444,40 @@ def test_listening_test_out_where_nothing_can_be_written_is_refused_before_rende
     assert main(["listening-test", "--out", "/proc/vibroacoustic-lt", "--n-sizes", "3", "--no-gallery"]) == 2
     _one_error_line(capsys.readouterr().err, "cannot write in /proc")
     assert calls == []
+
+
+def test_dataset_on_a_disk_that_fills_up_keeps_what_was_written_and_resumes(tmp_path, monkeypatch, capsys):
+    """A full disk while writing the third recording: one line naming the file, exit 2, no partial file left,
+    the two complete recordings kept; the same command afterwards finishes the dataset byte-identical to a run
+    that never failed."""
+    import errno
+
+    import vibroacoustic.io.mcap_contract as contract
+
+    real = contract.write_recording
+    calls = []
+
+    def fills_up(f, content):
+        calls.append(1)
+        if len(calls) == 3:
+            f.write(b"\x89MCAP0\r\n" + bytes(1000))  # part of a file, then the disk is full
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(f, content)
+
+    out = tmp_path / "ds"
+    cmd = ["dataset", "smoke", "--out", str(out), "--workers", "0", "--no-progress"]
+    monkeypatch.setattr(contract, "write_recording", fills_up)
+    assert main(cmd) == 2
+    _one_error_line(capsys.readouterr().err, "No space left on device")
+    names = sorted(p.name for p in (out / "recordings").iterdir())
+    assert len(names) == 2 and all(n.endswith(".mcap") and not n.startswith(".") for n in names)
+    assert not (out / "manifest.parquet").exists()
+    kept = {n: (out / "recordings" / n).read_bytes() for n in names}
+    monkeypatch.setattr(contract, "write_recording", real)
+    assert main(cmd) == 0
+    assert all((out / "recordings" / n).read_bytes() == b for n, b in kept.items())
+    clean = tmp_path / "clean"
+    assert main(["dataset", "smoke", "--out", str(clean), "--workers", "0", "--no-progress"]) == 0
+    a, b = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}, \
+        {p.relative_to(clean): p.read_bytes() for p in clean.rglob("*") if p.is_file()}
+    assert sorted(a) == sorted(b) and [k for k in a if a[k] != b[k]] == []
