@@ -435,24 +435,56 @@ def test_dataset_bench_draws_recordings_like_detectability_toml():
             assert r[k] in ladder[k], k
 
 
-def test_a_dataset_of_another_simulator_revision_is_not_resumed(tmp_path):
-    """A folder made by a simulator whose output bits differ (``model.revision``) is refused before any work:
-    resuming it would keep its recordings beside new ones that differ at round-off."""
-    from vibroacoustic.datasets._generate import IDENTITY, _identity_doc
-    from vibroacoustic.model.revision import OUTPUT_REVISION
+def test_a_dataset_of_another_simulator_revision_is_kept_whole_or_refused(tmp_path, monkeypatch):
+    """A folder made by a simulator whose numbers differ (``model.revision``): kept as it is when complete,
+    refused before any work when it would need finishing (new recordings would sit beside ones that differ at
+    round-off); a single file of another revision in this revision's folder is made again on resume, and
+    ``validate`` reports it."""
+    import vibroacoustic.model.revision as revision
+    from vibroacoustic.datasets._generate import IDENTITY, MANIFEST, _identity_doc
 
     spec = D.load_spec(SMOKE)
+    now = revision.OUTPUT_REVISION
+    # an unfinished dataset of revision 1 (dataset.json as written before revisions were recorded)
     out = tmp_path / "old"
     (out / "recordings").mkdir(parents=True)
     doc = _identity_doc(spec)
-    assert doc["simulator_revision"] == OUTPUT_REVISION
-    del doc["simulator_revision"]  # as written before revision 2
+    assert doc["simulator_revision"] == now
+    del doc["simulator_revision"]
     (out / IDENTITY).write_text(json.dumps(doc))
     before = tree_bytes(out)
-    with pytest.raises(InputError, match=f"revision 1, this is revision {OUTPUT_REVISION}"):
+    with pytest.raises(InputError, match=f"unfinished dataset made by simulator output revision 1; this is "
+                                         f"revision {now}"):
         D.generate(SMOKE, out, workers=0, progress=False)
     assert tree_bytes(out) == before
-    # the same folder with this revision's identity is resumed (here: made from scratch)
-    doc["simulator_revision"] = OUTPUT_REVISION
-    (out / IDENTITY).write_text(json.dumps(doc))
-    assert D.generate(SMOKE, out, workers=0, progress=False).n_generated == len(spec)
+    for junk in ("2.0", '"2"', "true", "null"):  # not an integer revision: refused, nothing touched
+        (out / IDENTITY).write_text(json.dumps(doc)[:-1] + f', "simulator_revision": {junk}}}')
+        with pytest.raises(InputError, match="is not an integer"):
+            D.generate(SMOKE, out, workers=0, progress=False)
+    # a complete dataset of revision 1: kept as it is, with a notice, nothing written
+    full = tmp_path / "full"
+    D.generate(SMOKE, full, workers=0, progress=False)
+    (full / IDENTITY).write_text(json.dumps(doc))
+    before = tree_bytes(full)
+    notices = []
+    res = D.generate(SMOKE, full, workers=0, progress=False, notify=notices.append)
+    assert (res.n_generated, res.n_skipped) == (0, len(spec)) and tree_bytes(full) == before
+    assert len(notices) == 1 and f"revision 1 (this is {now}): kept" in notices[0]
+    # one recording of revision 1 in a folder of this revision (its manifest lost): made again
+    cur = tmp_path / "cur"
+    D.generate(SMOKE, cur, workers=0, progress=False)
+    reference = tree_bytes(cur)
+    victim = sorted((cur / "recordings").iterdir())[0]
+    victim.unlink()
+    (cur / MANIFEST).unlink()
+    monkeypatch.setattr(revision, "OUTPUT_REVISION", 1)  # what metadata_of stamps into the file
+    D.generate(SMOKE, cur, workers=0, progress=False)  # (_generate's own name for the revision is unpatched)
+    monkeypatch.setattr(revision, "OUTPUT_REVISION", now)
+    assert D.validate(cur).problems == [f"recordings/{victim.name}: made by simulator output revision 1, the "
+                                        f"dataset's is {now}"]
+    (cur / MANIFEST).unlink()
+    notices = []
+    res = D.generate(SMOKE, cur, workers=0, progress=False, notify=notices.append)
+    assert res.n_generated == 1 and notices == [f"{victim.name}: made by simulator output revision 1, the "
+                                                f"dataset's is {now}; made again"]
+    assert tree_bytes(cur) == reference

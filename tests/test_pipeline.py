@@ -143,6 +143,20 @@ def test_a_rerun_skips_stages_whose_inputs_and_outputs_are_unchanged(tmp_path):
     assert [r.skipped for r in P.run_pipeline(f, out, force=True)] == [False, False]
 
 
+def test_a_new_simulator_output_revision_makes_stages_run_again(tmp_path, monkeypatch):
+    """Skip stamps count ``model.revision.OUTPUT_REVISION``: outputs a simulator with other numbers made are not
+    up to date (the package version alone stays the same across such a change)."""
+    import vibroacoustic.model.revision as revision
+
+    f = tmp_path / "p.toml"
+    f.write_text(f'[[stage]]\nrun = "simulate"\n{SMALL}out = "{{out}}/a.csv"\n')
+    out = tmp_path / "o"
+    P.run_pipeline(f, out)
+    assert [r.skipped for r in P.run_pipeline(f, out)] == [True]
+    monkeypatch.setattr(revision, "OUTPUT_REVISION", revision.OUTPUT_REVISION + 1)
+    assert [r.skipped for r in P.run_pipeline(f, out)] == [False]
+
+
 def echo_stage(*, message: str, out: str, times: int = 1) -> StageOutput:
     """A stage for the registry test: writes ``message`` ``times`` times to ``out``."""
     Path(out).write_text(message * times)

@@ -83,9 +83,13 @@ def _identity_doc(spec: DatasetSpec) -> dict:
             "summary_s": spec.summary_s, "description": spec.description}
 
 
-def _prepare_folder(out: Path, spec: DatasetSpec) -> None:
-    """Refuse a folder that is not ours or holds another dataset; create it otherwise (touching nothing else)."""
+def _prepare_folder(out: Path, spec: DatasetSpec) -> int:
+    """Refuse a folder that is not ours or holds another dataset; create it otherwise (touching nothing else).
+
+    Returns the simulator output revision the folder's dataset was made with (this one's for a new folder).
+    """
     ident = out / IDENTITY
+    revision = OUTPUT_REVISION
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out} exists and is not a folder")
     if out.is_dir():
@@ -100,11 +104,10 @@ def _prepare_folder(out: Path, spec: DatasetSpec) -> None:
                 raise InputError(f"{out} holds a different dataset ({doc.get('name')!r}, fingerprint "
                                  f"{str(doc.get('fingerprint'))[:12]}, not {spec.fingerprint[:12]}): choose "
                                  "another --out")
-            made_by = doc.get("simulator_revision", 1)  # datasets before revision 2 did not record it
-            if made_by != OUTPUT_REVISION:
-                raise InputError(f"{out} was made by simulator output revision {made_by!r}, this is revision "
-                                 f"{OUTPUT_REVISION}: its recordings would differ at round-off from new ones; "
-                                 "choose another --out, or delete the folder to make it anew")
+            revision = doc.get("simulator_revision", 1)  # datasets before revision 2 did not record it
+            if type(revision) is not int:
+                raise InputError(f"{ident}: simulator_revision {revision!r} is not an integer; refusing to write "
+                                 f"into {out}")
         elif any(out.iterdir()):
             raise InputError(f"{out} is not empty and holds no {IDENTITY}: refusing to write a dataset into it")
     if not os.access(out if out.is_dir() else _existing_parent(out), os.W_OK):
@@ -117,6 +120,7 @@ def _prepare_folder(out: Path, spec: DatasetSpec) -> None:
         from .._atomic import atomic_write_text
 
         atomic_write_text(ident, json.dumps(_identity_doc(spec), indent=2, sort_keys=True) + "\n")
+    return revision
 
 
 def _existing_parent(p: Path) -> Path:
@@ -126,15 +130,21 @@ def _existing_parent(p: Path) -> Path:
     return p
 
 
-def _scan(out: Path, spec: DatasetSpec) -> tuple[dict, list, list]:
-    """Complete recordings to keep (id → result), ids to make, and one line per file found broken."""
+def _scan(out: Path, spec: DatasetSpec, revision: int = OUTPUT_REVISION, *, remove: bool = True
+          ) -> tuple[dict, list, list]:
+    """Complete recordings to keep (id → result), ids to make, and one line per file found broken.
+
+    ``revision``: the dataset's simulator output revision, which a kept file's metadata must carry.  Broken and
+    partial files are deleted unless ``remove`` is false (then only reported).
+    """
     from ..io.mcap_contract import check_recording, sha256_file
 
     rec_dir = out / RECORDINGS
     notices = []
     for p in sorted(rec_dir.glob(f".*{PARTIAL_SUFFIX}")):
         notices.append(f"{p.name}: incomplete (left by an interrupted run), removed and made again")
-        p.unlink()
+        if remove:
+            p.unlink()
     known = {}
     man = out / MANIFEST
     if man.is_file():
@@ -157,19 +167,21 @@ def _scan(out: Path, spec: DatasetSpec) -> tuple[dict, list, list]:
         if not ok:
             problems = check_recording(path)
             if not problems:
-                problems = _metadata_problems(path, row, spec.name)
+                problems = _metadata_problems(path, row, spec.name, revision)
             ok = not problems
             if not ok:
                 notices.append(f"{path.name}: {problems[0].split(': ', 1)[-1]}; made again")
         if ok:
             keep[rid] = {"recording_id": rid, "sha256": digest, "size_bytes": path.stat().st_size}
         else:
-            path.unlink()
+            if remove:
+                path.unlink()
             todo.append(rid)
     return keep, todo, notices
 
 
-def _metadata_problems(path: Path, row: dict, name: str) -> list[str]:
+def _metadata_problems(path: Path, row: dict, name: str, revision: int) -> list[str]:
+    """A file's ``scenario`` metadata against its plan row, dataset name and simulator output ``revision``."""
     from mcap.reader import make_reader
 
     with open(path, "rb") as f:
@@ -177,6 +189,9 @@ def _metadata_problems(path: Path, row: dict, name: str) -> list[str]:
     bad = [k for k in (*PARAMETERS, "recording_id", "split") if meta.get(k) != format_value(row[k])]
     if bad or meta.get("dataset") != name:
         return [f"{path.name}: metadata differs from the plan ({', '.join(bad) or 'dataset'})"]
+    made_by = meta.get("simulator_revision", "1")  # files before revision 2 did not record it
+    if made_by != str(revision):
+        return [f"{path.name}: made by simulator output revision {made_by}, the dataset's is {revision}"]
     return []
 
 
@@ -260,8 +275,19 @@ def generate(spec_or_path, out, *, workers: int | None = None, scheduler: str | 
     if workers is not None and (not isinstance(workers, int) or workers < 0):
         raise InputError(f"workers must be a non-negative integer, got {workers!r}")
     out = Path(out)
-    _prepare_folder(out, spec)
+    revision = _prepare_folder(out, spec)
     say = notify or (lambda line: print(f"vibroacoustic dataset: {line}", file=sys.stderr))
+    if revision != OUTPUT_REVISION:
+        # made by a simulator whose numbers differ at round-off: finishing it would mix the two, so it is only
+        # kept when complete (checked without touching a file)
+        keep, todo, notices = _scan(out, spec, revision, remove=False)
+        if todo or notices or not (out / MANIFEST).is_file():
+            raise InputError(f"{out} holds an unfinished dataset made by simulator output revision {revision}; "
+                             f"this is revision {OUTPUT_REVISION}, whose recordings differ at round-off: delete "
+                             "the folder to make it anew, or write to another folder")
+        say(f"{out}: complete, made by simulator output revision {revision} (this is {OUTPUT_REVISION}): kept "
+            "as it is; delete the folder to make it with this revision")
+        return DatasetResult(out, len(spec), 0, len(keep), [], spec.recorded_seconds, out / MANIFEST)
     keep, todo, notices = _scan(out, spec)
     for line in notices:
         say(line)

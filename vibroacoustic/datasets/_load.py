@@ -270,6 +270,7 @@ def validate(path) -> ValidationReport:
 
     ds = load(path)
     problems = []
+    revision = ds.info.get("simulator_revision", 1)  # the files must carry the dataset's (1: before it was recorded)
     listed = set()
     rec_dir = os.path.realpath(ds.root / RECORDINGS)
     for row in ds.manifest.to_dict("records"):
@@ -294,7 +295,7 @@ def validate(path) -> ValidationReport:
                 problems.append(f"{row['path']}: the manifest's {bad} {row[bad]!r} is not a valid value")
                 continue
             plan.update(recording_id=row["recording_id"], split=row["split"])
-            problems += [f"{RECORDINGS}/{line}" for line in _metadata_problems(p, plan, row["dataset"])]
+            problems += [f"{RECORDINGS}/{line}" for line in _metadata_problems(p, plan, row["dataset"], revision)]
     for p in sorted((ds.root / RECORDINGS).iterdir()) if (ds.root / RECORDINGS).is_dir() else []:
         if p.name not in listed:
             problems.append(f"{RECORDINGS}/{p.name}: not listed in the manifest")

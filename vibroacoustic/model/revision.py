@@ -1,7 +1,9 @@
 """The simulator's output revision: raised whenever a change alters the bits :func:`simulate` returns.
 
-A dataset records the revision that made it (``dataset.json``), and a run that would resume a dataset of another
-revision is refused: its complete recordings would be kept beside new ones that differ at round-off.
+A dataset records the revision that made it (``dataset.json`` and each file's metadata): a run that would have to
+finish a dataset of another revision is refused, since its recordings would sit beside new ones that differ at
+round-off (a complete one is kept as it is; ``docs/mcap.md``, "Determinism across processes").  Pipeline skip
+stamps include it.
 
 Revisions:
 

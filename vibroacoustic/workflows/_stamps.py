@@ -50,8 +50,11 @@ def _input_paths(spec, params: dict) -> list[str]:
 
 def _stage_key(stage, params: dict, spec) -> str:
     from .._version import __version__
+    from ..model.revision import OUTPUT_REVISION
 
-    text = json.dumps({"run": stage.run, "params": params, "version": __version__}, sort_keys=True, default=str)
+    # the simulator's output revision too: a stage whose numbers a newer simulator would change is not up to date
+    text = json.dumps({"run": stage.run, "params": params, "version": __version__,
+                       "simulator_revision": OUTPUT_REVISION}, sort_keys=True, default=str)
     return hashlib.sha256((text + _digest(_input_paths(spec, params))).encode()).hexdigest()
 
 
