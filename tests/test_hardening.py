@@ -387,12 +387,13 @@ def test_the_automatic_progress_bar_stays_out_of_logs_and_pipes(monkeypatch, cap
     """Cause: a run slower than 2 s (e.g. one that compiles the kernels) wrote tqdm lines into a captured stderr
     before the one-line error.  ``progress=None`` now draws only on a terminal; ``True`` still forces it."""
     import itertools
+    import types
 
     import vibroacoustic as va
     from vibroacoustic.model import simulation
 
     ticks = itertools.count(0.0, 10.0)  # every clock reading 10 s after the last: the run looks slow
-    monkeypatch.setattr(simulation._time, "perf_counter", lambda: next(ticks))
+    monkeypatch.setattr(simulation, "_time", types.SimpleNamespace(perf_counter=lambda: next(ticks)))
     sc = va.Scenario(duration=0.6, transient=0.1)
     va.simulate(sc)
     assert "sim-s" not in capsys.readouterr().err  # captured stderr is no terminal

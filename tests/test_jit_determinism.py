@@ -16,12 +16,13 @@ import os
 import subprocess
 import sys
 
+import pytest
 from numba.core.registry import CPUDispatcher
 
 from vibroacoustic.model import _kernels as K
 
-# two chunks of _run_fast (0.5 s each) for the fast path without slip (specialised contact loop) and with slip
-# (the general loop), each through the stepper's landings, contact changes and defect window
+# two chunks of _run_fast (0.5 s each) for the fast path without slip (specialised contact loop), with slip
+# and with a ball defect (the general loop), each through the stepper's landings, contact changes and defect window
 _CHILD = """
 import hashlib, json, sys
 import numpy as np
@@ -33,6 +34,7 @@ cases = {
     "race": Scenario(fault=Fault(kind="outer", length=1.5e-3), duration=0.7, transient=0.0, output_rate=20000.0),
     "slip": Scenario(fault=Fault(kind="inner", length=0.5e-3), duration=0.7, transient=0.0, output_rate=12000.0,
                      slip=0.015, seed=1),
+    "ball": Scenario(fault=Fault(kind="ball", length=1.0e-3), duration=0.7, transient=0.0, output_rate=12000.0),
 }
 names = sys.argv[2].split(",")
 if sys.argv[1] == "callees-first":
@@ -67,8 +69,8 @@ def _run(cache_dir, mode, names):
 
 
 def test_compiled_here_cached_and_callees_first_give_the_same_bits(tmp_path):
-    fresh = _run(tmp_path / "cache", "plain", ["race", "slip"])  # compiles every kernel
-    cached = _run(tmp_path / "cache", "plain", ["race", "slip"])  # loads them all from the cache
+    fresh = _run(tmp_path / "cache", "plain", ["race", "slip", "ball"])  # compiles every kernel
+    cached = _run(tmp_path / "cache", "plain", ["race", "slip", "ball"])  # loads them all from the cache
     assert cached == fresh
     # another new cache, the stepper's callees compiled on their own first (the specialised path only: the
     # inheritance is the same for both)
@@ -77,17 +79,24 @@ def test_compiled_here_cached_and_callees_first_give_the_same_bits(tmp_path):
 
 
 def _kernels():
-    for name in sorted(dir(K)):
-        obj = getattr(K, name)
-        if isinstance(obj, CPUDispatcher):
-            yield name, obj
+    """Every dispatcher defined in a module of the kernel package (re-exported or not)."""
+    import importlib
+    import pkgutil
+
+    for info in pkgutil.iter_modules(K.__path__):
+        mod = importlib.import_module(f"{K.__name__}.{info.name}")
+        for name, obj in sorted(vars(mod).items()):
+            if isinstance(obj, CPUDispatcher) and obj.py_func.__module__ == mod.__name__:
+                yield name, obj
 
 
 def test_every_kernel_compiled_on_its_own_sets_its_flags():
     """Every kernel not inlined states ``fastmath`` and ``error_model`` (none inherits a caller's), and only the
     stepper, which exists once, uses fast-math: a kernel with two copies must round the same in both."""
+    if os.environ.get("NUMBA_DISABLE_JIT") == "1":
+        pytest.skip("NUMBA_DISABLE_JIT=1: no compiled kernels")
     own = [(n, d) for n, d in _kernels() if d.targetoptions.get("inline", "never") != "always"]
-    assert len(own) >= 15  # the kernels listed in _kernels/__init__.py
+    assert len(own) >= 16  # as many as _kernels/ defines today: the search must find them all
     for name, disp in own:
         opts = disp.targetoptions
         assert "fastmath" in opts and "error_model" in opts, f"{name} leaves a flag to inherit: {opts}"
