@@ -488,3 +488,5 @@ def test_a_dataset_of_another_simulator_revision_is_kept_whole_or_refused(tmp_pa
     assert res.n_generated == 1 and notices == [f"{victim.name}: made by simulator output revision 1, the "
                                                 f"dataset's is {now}; made again"]
     assert tree_bytes(cur) == reference
+    (cur / IDENTITY).unlink()  # without its identity the dataset's revision is unknown: not held against the files
+    assert D.validate(cur).problems == []

@@ -180,8 +180,11 @@ def _scan(out: Path, spec: DatasetSpec, revision: int = OUTPUT_REVISION, *, remo
     return keep, todo, notices
 
 
-def _metadata_problems(path: Path, row: dict, name: str, revision: int) -> list[str]:
-    """A file's ``scenario`` metadata against its plan row, dataset name and simulator output ``revision``."""
+def _metadata_problems(path: Path, row: dict, name: str, revision: int | None) -> list[str]:
+    """Problems of a file's ``scenario`` metadata against its plan row, dataset name and simulator revision.
+
+    ``revision`` is the dataset's simulator output revision; ``None`` (not known) is not checked.
+    """
     from mcap.reader import make_reader
 
     with open(path, "rb") as f:
@@ -190,7 +193,7 @@ def _metadata_problems(path: Path, row: dict, name: str, revision: int) -> list[
     if bad or meta.get("dataset") != name:
         return [f"{path.name}: metadata differs from the plan ({', '.join(bad) or 'dataset'})"]
     made_by = meta.get("simulator_revision", "1")  # files before revision 2 did not record it
-    if made_by != str(revision):
+    if revision is not None and made_by != str(revision):
         return [f"{path.name}: made by simulator output revision {made_by}, the dataset's is {revision}"]
     return []
 

@@ -270,7 +270,8 @@ def validate(path) -> ValidationReport:
 
     ds = load(path)
     problems = []
-    revision = ds.info.get("simulator_revision", 1)  # the files must carry the dataset's (1: before it was recorded)
+    # the files must carry the dataset's revision (1: before it was recorded; unknown without a dataset.json)
+    revision = ds.info.get("simulator_revision", 1) if ds.info else None
     listed = set()
     rec_dir = os.path.realpath(ds.root / RECORDINGS)
     for row in ds.manifest.to_dict("records"):
