@@ -130,8 +130,7 @@ def _existing_parent(p: Path) -> Path:
     return p
 
 
-def _scan(out: Path, spec: DatasetSpec, revision: int = OUTPUT_REVISION, *, remove: bool = True
-          ) -> tuple[dict, list, list]:
+def _scan(out: Path, spec: DatasetSpec, revision: int, *, remove: bool = True) -> tuple[dict, list, list]:
     """Complete recordings to keep (id → result), ids to make, and one line per file found broken.
 
     ``revision``: the dataset's simulator output revision, which a kept file's metadata must carry.  Broken and
@@ -291,7 +290,7 @@ def generate(spec_or_path, out, *, workers: int | None = None, scheduler: str | 
         say(f"{out}: complete, made by simulator output revision {revision} (this is {OUTPUT_REVISION}): kept "
             "as it is; delete the folder to make it with this revision")
         return DatasetResult(out, len(spec), 0, len(keep), [], spec.recorded_seconds, out / MANIFEST)
-    keep, todo, notices = _scan(out, spec)
+    keep, todo, notices = _scan(out, spec, revision)
     for line in notices:
         say(line)
     rows = {r["recording_id"]: dict(r, dataset=spec.name) for r in spec.recordings}
